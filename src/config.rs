@@ -1,0 +1,508 @@
+//! Scene, solver and run configuration: plain serde data with defaults from the thesis's
+//! tables 4.1 (2D) and 4.5 (3D), loaded from TOML, overridden by `--set section.key=value`,
+//! validated once with errors that name the field. Every run writes its resolved config.
+
+use crate::sph::pairwise::{Profile, SUnit};
+use crate::sph::wall::WetRule;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A configuration error: always names the field, key or file at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{0}")]
+    Invalid(String),
+    #[error("cannot read config {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("malformed config {path}: {msg}")]
+    Parse { path: String, msg: String },
+}
+
+fn invalid(msg: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid(msg.into())
+}
+
+/// The whole configuration of one simulation.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub scene: SceneConfig,
+    pub fluid: FluidConfig,
+    pub sph: SphConfig,
+    pub surface: SurfaceConfig,
+    pub wall: WallConfig,
+    pub run: RunConfig,
+}
+
+/// The droplet.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// 2 or 3
+    pub dim: usize,
+    /// droplet mass (mg); picks the particle count (see [`crate::scene::particle_count`])
+    pub mass_mg: f64,
+    /// particle mass m (kg in 3D, kg/m per unit depth in 2D)
+    pub particle_mass_kg: f64,
+    /// number of fluid particles; 0 = from the mass
+    pub n_particles: usize,
+    /// lattice spacing Δx (m); 0 = h/2
+    pub dx_m: f64,
+    /// seeded random displacement of each start position, as a fraction of Δx (0 = a perfect
+    /// lattice, which keeps its shape like an elastic solid)
+    pub jitter: f64,
+    /// seed of the jitter
+    pub seed: u64,
+}
+
+/// The liquid.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidConfig {
+    /// reference density ρ₀ (kg/m³)
+    pub rho0: f64,
+    /// artificial speed of sound c (m/s)
+    pub c: f64,
+    /// Tait exponent γ
+    pub gamma: i32,
+    /// gravitational acceleration (m/s²), pointing down the last axis
+    pub g: f64,
+}
+
+/// Discretisation.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SphConfig {
+    /// kernel support radius h (m)
+    pub h: f64,
+    /// time step Δt (s); with `adaptive_dt` the upper bound of the step
+    pub dt: f64,
+    /// choose Δt each step as the largest one both CFL limits allow
+    pub adaptive_dt: bool,
+    /// CFL coefficient of Δt ≤ C h/c
+    pub cfl_sound: f64,
+    /// CFL coefficient of Δt ≤ C (h/|a|)^½
+    pub cfl_force: f64,
+    /// Monaghan α_Π (dimensionless)
+    pub alpha_visc: f64,
+    /// Monaghan β_Π (dimensionless)
+    pub beta_visc: f64,
+}
+
+/// Cohesion and adhesion (the pairwise force).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceConfig {
+    /// fluid–fluid strength s_ff (unit: see `s_unit`)
+    pub s_ff: f64,
+    /// fluid–wetted-wall strength s_fw
+    pub s_fw: f64,
+    /// fluid–non-wetted-wall strength s_fn
+    pub s_fn: f64,
+    /// `thesis` (cos 0.5πq) or `tartakovsky` (−cos 1.5πq)
+    pub profile: Profile,
+    /// how s is read: `si`, `mm-mg-ms` or `acceleration`
+    pub s_unit: SUnit,
+}
+
+/// The wall of fixed particles.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallConfig {
+    /// whether there is a wall at all
+    pub enabled: bool,
+    /// particle layers (their thickness layers·Δx must be at least h)
+    pub layers: usize,
+    /// how far the wall reaches below the block's bottom (m): the droplet's path
+    pub below_m: f64,
+    /// how far above the block's top (m)
+    pub above_m: f64,
+    /// lateral margin each side of the block, 3D only (m)
+    pub lateral_margin_m: f64,
+    /// `distance` or `cell`, see [`crate::sph::wall`]
+    pub wet_rule: WetRule,
+    /// wet radius of the distance rule, in units of Δx
+    pub wet_radius_dx: f64,
+}
+
+/// The run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// simulated end time (s)
+    pub t_end: f64,
+    /// gravity is off before this time, so surface tension can round the block (s)
+    pub t_gravity: f64,
+    /// interval of the time-series samples (s)
+    pub sample_dt: f64,
+    /// largest ρ/ρ₀ − 1 before the run counts as blown up
+    pub max_compression: f64,
+    /// how far beyond the wall (or, without a wall, the block) a particle may go (m)
+    pub domain_margin_m: f64,
+}
+
+impl Config {
+    /// The thesis's parameters for `dim` (tables 4.1 and 4.5) with this tool's choices for what
+    /// the thesis leaves open (jitter, wall extent, wet rule, viscosity, s reading).
+    pub fn defaults(dim: usize) -> Result<Self, ConfigError> {
+        let (m, c, h, dt, s_ff, s_fw, s_fn, t_end, t_gravity) = match dim {
+            2 => (9.75693e-6, 15.0, 0.0002, 1e-6, 0.43, 0.47, 0.32, 0.5, 0.0),
+            3 => (
+                7.65031e-9, 8.0, 0.0004, 1e-5, 0.0375, 0.0375, 0.00005, 0.15, 0.05,
+            ),
+            _ => return Err(invalid(format!("dim must be 2 or 3 (got {dim})"))),
+        };
+        Ok(Config {
+            scene: SceneConfig {
+                dim,
+                mass_mg: 10.0,
+                particle_mass_kg: m,
+                n_particles: 0,
+                dx_m: 0.0,
+                jitter: 0.05,
+                seed: 1,
+            },
+            fluid: FluidConfig {
+                rho0: 1000.0,
+                c,
+                gamma: 7,
+                g: 9.8,
+            },
+            sph: SphConfig {
+                h,
+                dt,
+                adaptive_dt: false,
+                cfl_sound: 0.25,
+                cfl_force: 0.25,
+                alpha_visc: 0.1,
+                beta_visc: 0.0,
+            },
+            surface: SurfaceConfig {
+                s_ff,
+                s_fw,
+                s_fn,
+                profile: Profile::Thesis,
+                s_unit: SUnit::MmMgMs,
+            },
+            wall: WallConfig {
+                enabled: true,
+                layers: 3,
+                below_m: if dim == 2 { 0.02 } else { 0.01 },
+                above_m: 2.0 * h,
+                lateral_margin_m: 0.002,
+                wet_rule: WetRule::Distance,
+                wet_radius_dx: 1.2,
+            },
+            run: RunConfig {
+                t_end,
+                t_gravity,
+                sample_dt: if dim == 2 { 5e-3 } else { 1e-3 },
+                max_compression: 0.2,
+                domain_margin_m: 0.01,
+            },
+        })
+    }
+
+    /// Lattice spacing Δx (m).
+    pub fn dx(&self) -> f64 {
+        if self.scene.dx_m > 0.0 {
+            self.scene.dx_m
+        } else {
+            0.5 * self.sph.h
+        }
+    }
+
+    /// Check every field once; the message names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        fn positive(name: &str, v: f64) -> Result<(), ConfigError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(format!(
+                    "{name} must be a positive number (got {v})"
+                )))
+            }
+        }
+        fn non_negative(name: &str, v: f64) -> Result<(), ConfigError> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(format!("{name} must be ≥ 0 (got {v})")))
+            }
+        }
+        fn finite(name: &str, v: f64) -> Result<(), ConfigError> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(format!("{name} must be finite (got {v})")))
+            }
+        }
+        let s = &self.scene;
+        if s.dim != 2 && s.dim != 3 {
+            return Err(invalid(format!("scene.dim must be 2 or 3 (got {})", s.dim)));
+        }
+        positive("scene.mass_mg", s.mass_mg)?;
+        positive("scene.particle_mass_kg", s.particle_mass_kg)?;
+        non_negative("scene.dx_m", s.dx_m)?;
+        if !(0.0..0.5).contains(&s.jitter) {
+            return Err(invalid(format!(
+                "scene.jitter must be in [0, 0.5) (got {})",
+                s.jitter
+            )));
+        }
+        positive("fluid.rho0", self.fluid.rho0)?;
+        positive("fluid.c", self.fluid.c)?;
+        if !(1..=15).contains(&self.fluid.gamma) {
+            return Err(invalid(format!(
+                "fluid.gamma must be in 1..=15 (got {})",
+                self.fluid.gamma
+            )));
+        }
+        finite("fluid.g", self.fluid.g)?;
+        positive("sph.h", self.sph.h)?;
+        positive("sph.dt", self.sph.dt)?;
+        for (n, v) in [
+            ("sph.cfl_sound", self.sph.cfl_sound),
+            ("sph.cfl_force", self.sph.cfl_force),
+        ] {
+            positive(n, v)?;
+            if v > 1.0 {
+                return Err(invalid(format!("{n} must be at most 1 (got {v})")));
+            }
+        }
+        non_negative("sph.alpha_visc", self.sph.alpha_visc)?;
+        non_negative("sph.beta_visc", self.sph.beta_visc)?;
+        let dx = self.dx();
+        if dx > self.sph.h {
+            return Err(invalid(format!(
+                "scene.dx_m = {dx} must not exceed sph.h = {}",
+                self.sph.h
+            )));
+        }
+        for (n, v) in [
+            ("surface.s_ff", self.surface.s_ff),
+            ("surface.s_fw", self.surface.s_fw),
+            ("surface.s_fn", self.surface.s_fn),
+        ] {
+            finite(n, v)?;
+        }
+        let w = &self.wall;
+        if w.enabled {
+            if (w.layers as f64) * dx < self.sph.h * (1.0 - 1e-9) {
+                return Err(invalid(format!(
+                    "wall.layers = {} gives a wall {:.3e} m thick, thinner than h = {:.3e} m",
+                    w.layers,
+                    w.layers as f64 * dx,
+                    self.sph.h
+                )));
+            }
+            if w.layers > 64 {
+                return Err(invalid(format!(
+                    "wall.layers must be at most 64 (got {})",
+                    w.layers
+                )));
+            }
+            non_negative("wall.below_m", w.below_m)?;
+            non_negative("wall.above_m", w.above_m)?;
+            non_negative("wall.lateral_margin_m", w.lateral_margin_m)?;
+            positive("wall.wet_radius_dx", w.wet_radius_dx)?;
+            if w.wet_radius_dx * dx > self.sph.h {
+                return Err(invalid(format!(
+                    "wall.wet_radius_dx = {} reaches beyond h",
+                    w.wet_radius_dx
+                )));
+            }
+        }
+        let r = &self.run;
+        positive("run.t_end", r.t_end)?;
+        non_negative("run.t_gravity", r.t_gravity)?;
+        positive("run.sample_dt", r.sample_dt)?;
+        positive("run.max_compression", r.max_compression)?;
+        positive("run.domain_margin_m", r.domain_margin_m)?;
+        Ok(())
+    }
+
+    /// Build the resolved configuration: the defaults for `dim`, overlaid by the TOML `file`
+    /// (if any), then by `--set` overrides. `dim` may come from the file when not given.
+    pub fn resolve(
+        dim: Option<usize>,
+        file: Option<&Path>,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
+        let file_table = match file {
+            Some(path) => {
+                let p = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
+                    path: p.clone(),
+                    source: e,
+                })?;
+                let t: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+                    path: p,
+                    msg: e.message().to_string(),
+                })?;
+                Some(t)
+            }
+            None => None,
+        };
+        let file_dim = file_table
+            .as_ref()
+            .and_then(|t| t.get("scene"))
+            .and_then(|s| s.get("dim"))
+            .and_then(|d| d.as_integer());
+        let dim = match (dim, file_dim) {
+            (Some(d), Some(fd)) if d as i64 != fd => {
+                return Err(invalid(format!(
+                    "--dim {d} disagrees with scene.dim = {fd} in the config file"
+                )));
+            }
+            (Some(d), _) => d,
+            (None, Some(fd)) => fd as usize,
+            (None, None) => {
+                return Err(invalid(
+                    "the dimension is not given: use --dim 2 or --dim 3",
+                ));
+            }
+        };
+        let defaults = Self::defaults(dim)?;
+        let mut table = toml::Table::try_from(&defaults).expect("defaults serialise");
+        if let Some(ft) = file_table {
+            for (section, value) in ft {
+                let Some(vt) = value.as_table() else {
+                    return Err(invalid(format!("config: `{section}` must be a table")));
+                };
+                for (key, v) in vt {
+                    set_key(&mut table, &format!("{section}.{key}"), v.clone())?;
+                }
+            }
+        }
+        for s in sets {
+            let (key, raw) = s
+                .split_once('=')
+                .ok_or_else(|| invalid(format!("--set expects key=value (got `{s}`)")))?;
+            set_key(&mut table, key.trim(), parse_value(raw.trim()))?;
+        }
+        let cfg: Config = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| invalid(format!("config: {}", e.message())))?;
+        if cfg.scene.dim != dim {
+            return Err(invalid("scene.dim cannot be changed with --set; use --dim"));
+        }
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The resolved configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("config serialises")
+    }
+}
+
+/// A `--set` value: TOML if it parses as TOML (numbers, booleans, quoted strings), else a string.
+fn parse_value(raw: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+}
+
+/// Set `section.key` in the table of defaults; unknown keys and wrong types are errors.
+fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), ConfigError> {
+    let (section, field) = key.split_once('.').ok_or_else(|| {
+        invalid(format!(
+            "unknown key `{key}`: keys are section.field, e.g. sph.h"
+        ))
+    })?;
+    let slot = table
+        .get_mut(section)
+        .and_then(|s| s.as_table_mut())
+        .and_then(|s| s.get_mut(field))
+        .ok_or_else(|| invalid(format!("unknown key `{key}`")))?;
+    let value = match (&*slot, value) {
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (old, new) if std::mem::discriminant(old) == std::mem::discriminant(&new) => new,
+        (old, new) => {
+            return Err(invalid(format!(
+                "`{key}` expects a {}, got {} `{new}`",
+                old.type_str(),
+                new.type_str()
+            )));
+        }
+    };
+    *slot = value;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_thesis_tables_and_valid() {
+        let c2 = Config::defaults(2).unwrap();
+        assert_eq!((c2.fluid.c, c2.sph.h, c2.sph.dt), (15.0, 0.0002, 1e-6));
+        assert_eq!(
+            (c2.surface.s_ff, c2.surface.s_fw, c2.surface.s_fn),
+            (0.43, 0.47, 0.32)
+        );
+        let c3 = Config::defaults(3).unwrap();
+        assert_eq!(
+            (c3.fluid.c, c3.sph.h, c3.sph.dt, c3.run.t_gravity),
+            (8.0, 0.0004, 1e-5, 0.05)
+        );
+        assert_eq!(c3.scene.particle_mass_kg, 7.65031e-9);
+        c2.validate().unwrap();
+        c3.validate().unwrap();
+        assert!(Config::defaults(4).is_err());
+    }
+
+    #[test]
+    fn set_overrides_and_rejects() {
+        let c = Config::resolve(
+            Some(3),
+            None,
+            &["fluid.c=10".into(), "surface.profile=tartakovsky".into()],
+        )
+        .unwrap();
+        assert_eq!(c.fluid.c, 10.0);
+        assert_eq!(c.surface.profile, Profile::Tartakovsky);
+        let e = Config::resolve(Some(3), None, &["sph.nope=1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown key `sph.nope`"), "{e}");
+        let e = Config::resolve(Some(3), None, &["sph.h=abc".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sph.h") && e.contains("float"), "{e}");
+        let e = Config::resolve(Some(3), None, &["sph.h=-1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sph.h"), "{e}");
+        let e = Config::resolve(Some(2), None, &["surface.s_unit=furlongs".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("furlongs"), "{e}");
+        assert!(Config::resolve(None, None, &[]).is_err());
+    }
+
+    #[test]
+    fn resolved_config_round_trips_through_a_file() {
+        let c = Config::resolve(Some(2), None, &["sph.alpha_visc=0.3".into()]).unwrap();
+        let dir = std::env::temp_dir().join(format!("dropcal-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("c.toml");
+        std::fs::write(&f, c.to_toml()).unwrap();
+        let back = Config::resolve(None, Some(&f), &[]).unwrap();
+        assert_eq!(back, c);
+        std::fs::write(&f, "[sph]\nh = 'x'\n").unwrap();
+        assert!(Config::resolve(Some(2), Some(&f), &[]).is_err());
+        std::fs::write(&f, "[sph\n").unwrap();
+        let e = Config::resolve(Some(2), Some(&f), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("malformed config"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,14 @@
+//! dropcal: an embedded SPH solver of a droplet on a vertical wall (Tartakovsky–Meakin
+//! pairwise surface tension and adhesion, Tait EOS, Monaghan viscosity, fixed wall particles
+//! with wet detection, leapfrog), built to be calibrated against measured contact angles.
+//!
+//! Data flows one way: CLI → [`run`] → [`scene`], [`sph`] → results. The library never prints.
+
+pub mod config;
+pub mod output;
+pub mod run;
+pub mod scene;
+pub mod sph;
+
+/// The code version written into every result.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,142 @@
+//! Files: atomic writes (temp file, then rename, so a reader never sees half a file and an
+//! interrupted run leaves the previous version intact), particle CSVs and VTK snapshots.
+
+use std::io::Write;
+use std::path::Path;
+
+/// Write `bytes` to `path` atomically: a temp file in the same folder, synced, then renamed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// One particle row for a file: position, velocity, density, pressure, kind and wet state.
+pub struct ParticleRow<'a> {
+    pub pos: &'a [f64],
+    pub vel: &'a [f64],
+    pub rho: f64,
+    pub p: f64,
+    pub kind: &'static str,
+    pub wet: bool,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// Particles as CSV in the SPEC format: `x,y[,z]` first, then `vx,…,rho,p,kind,wet`.
+pub fn particles_csv<'a>(dim: usize, rows: impl Iterator<Item = ParticleRow<'a>>) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = AXES[..dim].iter().map(|s| s.to_string()).collect();
+    header.extend(AXES[..dim].iter().map(|a| format!("v{a}")));
+    header.extend(["rho", "p", "kind", "wet"].map(String::from));
+    w.write_record(&header).expect("in-memory write");
+    for r in rows {
+        let mut rec: Vec<String> = r
+            .pos
+            .iter()
+            .chain(r.vel)
+            .map(|x| format!("{x:e}"))
+            .collect();
+        rec.push(format!("{}", r.rho));
+        rec.push(format!("{}", r.p));
+        rec.push(r.kind.to_string());
+        rec.push(if r.wet { "1" } else { "0" }.to_string());
+        w.write_record(&rec).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory write")
+}
+
+/// Particles as an ASCII VTK unstructured grid (.vtu) of vertices, for ParaView. Written by
+/// hand: the format needed here is a few dozen lines, and no maintained crate writes it
+/// without pulling in a large dependency tree.
+pub fn particles_vtu<'a>(dim: usize, rows: impl Iterator<Item = ParticleRow<'a>>) -> Vec<u8> {
+    let rows: Vec<ParticleRow> = rows.collect();
+    let n = rows.len();
+    let mut s = String::new();
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    s.push_str(&format!("<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"));
+    let pad3 = |v: &[f64]| -> String {
+        let mut a = [0.0; 3];
+        a[..dim].copy_from_slice(&v[..dim]);
+        format!("{:e} {:e} {:e}\n", a[0], a[1], a[2])
+    };
+    for r in &rows {
+        s.push_str(&pad3(r.pos));
+    }
+    s.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for i in 0..n {
+        s.push_str(&format!("{i}\n"));
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for i in 0..n {
+        s.push_str(&format!("{}\n", i + 1));
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in 0..n {
+        s.push_str("1\n");
+    }
+    s.push_str("</DataArray>\n</Cells>\n<PointData>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for r in &rows {
+        s.push_str(&pad3(r.vel));
+    }
+    for (name, f) in [("density", 0), ("pressure", 1)] {
+        s.push_str(&format!(
+            "</DataArray>\n<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">\n"
+        ));
+        for r in &rows {
+            s.push_str(&format!("{:e}\n", if f == 0 { r.rho } else { r.p }));
+        }
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">\n");
+    for r in &rows {
+        let k = match (r.kind, r.wet) {
+            ("fluid", _) => 0,
+            (_, false) => 1,
+            (_, true) => 2,
+        };
+        s.push_str(&format!("{k}\n"));
+    }
+    s.push_str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    s.into_bytes()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_whole_files() {
+        let dir = std::env::temp_dir().join(format!("dropcal-out-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("a.txt");
+        write_atomic(&f, b"one").unwrap();
+        write_atomic(&f, b"two").unwrap();
+        assert_eq!(std::fs::read(&f).unwrap(), b"two");
+        let leftovers = std::fs::read_dir(&dir).unwrap().count();
+        assert_eq!(leftovers, 1);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn csv_header_follows_the_spec() {
+        let rows = [ParticleRow {
+            pos: &[1.0, 2.0],
+            vel: &[0.0, 0.0],
+            rho: 1000.0,
+            p: 0.0,
+            kind: "fluid",
+            wet: false,
+        }];
+        let s = String::from_utf8(particles_csv(2, rows.into_iter())).unwrap();
+        assert!(s.starts_with("x,y,vx,vy,rho,p,kind,wet\n"), "{s}");
+    }
+}

@@ -1,0 +1,439 @@
+//! One simulation end to end: configuration → scene → solver → time series and summary →
+//! files. This is what `simulate` calls, and what calibration, regression, benchmarks, stress
+//! tests and validation will call, so `sph` knows no scene and no files.
+
+use crate::config::{Config, ConfigError};
+use crate::output::{self, ParticleRow};
+use crate::scene;
+use crate::sph::eos::Tait;
+use crate::sph::integrate;
+use crate::sph::kernel::Quintic;
+use crate::sph::sim::{Instability, Params, Plan, Simulation, StepEvent};
+use crate::sph::vector::norm2;
+use crate::sph::viscosity::Monaghan;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How one run is driven (beyond its physics configuration).
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// stop after this many steps instead of at `run.t_end`
+    pub max_steps: Option<u64>,
+    /// write a VTK snapshot every this many steps into `vtk_dir` (0 = none)
+    pub vtk_every: u64,
+    pub vtk_dir: Option<PathBuf>,
+}
+
+/// Progress of a running simulation, for a bar or a log line.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub t: f64,
+    pub t_end: f64,
+    pub steps: u64,
+    pub max_steps: Option<u64>,
+}
+
+/// One row of `timeseries.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sample {
+    /// time (s)
+    pub t: f64,
+    /// centre of mass (m)
+    pub com: Vec<f64>,
+    /// centre-of-mass velocity (m/s)
+    pub vcom: Vec<f64>,
+    /// kinetic energy ½Σm|v|² (J, or J/m per unit depth in 2D)
+    pub kinetic: f64,
+    /// max(ρ/ρ₀ − 1) over the fluid
+    pub max_compression: f64,
+    /// max |ρ/ρ₀ − 1| over the fluid (dominated by the free surface's density deficit)
+    pub max_abs_rho_err: f64,
+    /// lowest and highest height of fluid in contact with the wall (x < Δx) (m)
+    pub contact_low: f64,
+    pub contact_high: f64,
+    /// wetted wall particles
+    pub n_wet: usize,
+    /// the step size (s)
+    pub dt: f64,
+}
+
+/// Why the run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    EndTime,
+    StepLimit,
+    /// the droplet slid off the lower end of the modelled wall
+    WallEnd,
+    Unstable,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub version: String,
+    pub dim: usize,
+    pub mass_mg: f64,
+    /// n·m in mg (3D only; a 2D particle mass is per unit depth)
+    pub particle_mass_total_mg: Option<f64>,
+    pub n_fluid: usize,
+    pub n_wall: usize,
+    /// wall particles within h of fluid at the end (the only ones the step visits)
+    pub n_wall_active: usize,
+    pub block_sides: Vec<usize>,
+    pub plan: Plan,
+    pub steps: u64,
+    pub t_end_s: f64,
+    pub stop_reason: StopReason,
+    pub wall_time_s: f64,
+    pub steps_per_s: f64,
+    pub fluid_particle_steps_per_s: f64,
+    pub dt_s: f64,
+    /// the CFL limits at the start (s)
+    pub dt_limit_sound_s: f64,
+    pub dt_limit_force_s: f64,
+    pub warnings: Vec<String>,
+    pub stable: bool,
+    pub instability: Option<Instability>,
+    /// centre of mass when gravity came on and at the end (m)
+    pub com_at_gravity_m: Option<Vec<f64>>,
+    pub com_final_m: Vec<f64>,
+    /// downward displacement of the centre of mass since gravity came on (mm)
+    pub slide_mm: Option<f64>,
+    /// downward centre-of-mass speed at the end (mm/s)
+    pub final_speed_down_mm_s: f64,
+    /// filled by the measurement (issue: contact angles)
+    pub receding_deg: Option<f64>,
+    pub advancing_deg: Option<f64>,
+    pub receding_err_deg: Option<f64>,
+    pub advancing_err_deg: Option<f64>,
+    pub status: Option<String>,
+}
+
+/// Everything a run produced.
+pub struct RunResult<const D: usize> {
+    pub config: Config,
+    pub summary: Summary,
+    pub samples: Vec<Sample>,
+    pub sim: Simulation<D>,
+}
+
+/// Solver parameters from a validated configuration.
+pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
+    let m = cfg.scene.particle_mass_kg;
+    let unit = cfg.surface.s_unit;
+    let mut gravity = [0.0; D];
+    gravity[D - 1] = -cfg.fluid.g;
+    Params {
+        kernel: Quintic::new(cfg.sph.h),
+        eos: Tait::new(cfg.fluid.c, cfg.fluid.rho0, cfg.fluid.gamma),
+        visc: Monaghan {
+            alpha: cfg.sph.alpha_visc,
+            beta: cfg.sph.beta_visc,
+            c: cfg.fluid.c,
+            h: cfg.sph.h,
+        },
+        profile: cfg.surface.profile,
+        k_ff: unit.accel_coefficient(cfg.surface.s_ff, m, D),
+        k_fw: unit.accel_coefficient(cfg.surface.s_fw, m, D),
+        k_fn: unit.accel_coefficient(cfg.surface.s_fn, m, D),
+        m_fluid: m,
+        m_wall: m,
+        gravity,
+        t_gravity: cfg.run.t_gravity,
+        wet_rule: cfg.wall.wet_rule,
+        wet_radius: cfg.wall.wet_radius_dx * sc.dx,
+        dt: cfg.sph.dt,
+        adaptive_dt: cfg.sph.adaptive_dt,
+        cfl_sound: cfg.sph.cfl_sound,
+        cfl_force: cfg.sph.cfl_force,
+        limits: sc.limits.clone(),
+    }
+}
+
+/// Diagnostics of the current state.
+pub fn sample<const D: usize>(sim: &Simulation<D>, dx: f64) -> Sample {
+    let f = &sim.fluid;
+    let n = f.len() as f64;
+    let m = sim.params.m_fluid;
+    let rho0 = sim.params.eos.rho0;
+    let mut com = [0.0; D];
+    let mut vcom = [0.0; D];
+    let mut ke = 0.0;
+    let (mut cmax, mut emax) = (f64::NEG_INFINITY, 0.0f64);
+    let (mut lo, mut hi) = (f64::NAN, f64::NAN);
+    for i in 0..f.len() {
+        for d in 0..D {
+            com[d] += f.pos[i][d] / n;
+            vcom[d] += f.vel[i][d] / n;
+        }
+        ke += 0.5 * m * norm2(&f.vel[i]);
+        let e = f.rho[i] / rho0 - 1.0;
+        cmax = cmax.max(e);
+        emax = emax.max(e.abs());
+        if f.pos[i][0] < dx {
+            let z = f.pos[i][D - 1];
+            lo = if lo.is_nan() { z } else { lo.min(z) };
+            hi = if hi.is_nan() { z } else { hi.max(z) };
+        }
+    }
+    Sample {
+        t: sim.time(),
+        com: com.to_vec(),
+        vcom: vcom.to_vec(),
+        kinetic: ke,
+        max_compression: cmax,
+        max_abs_rho_err: emax,
+        contact_low: lo,
+        contact_high: hi,
+        n_wet: sim.wall.wet.iter().filter(|&&w| w).count(),
+        dt: sim.dt(),
+    }
+}
+
+/// Run one simulation of a validated configuration. `observer` is called every few hundred
+/// steps. Instability is a result, not an error: the summary says where and when.
+pub fn simulate<const D: usize>(
+    cfg: &Config,
+    opts: &RunOptions,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<RunResult<D>, RunError> {
+    let sc = scene::build::<D>(cfg)?;
+    let prm = params(cfg, &sc);
+    let n_fluid = sc.fluid.len();
+    let n_wall = sc.wall.len();
+    let t_end = cfg.run.t_end;
+    let started = Instant::now();
+    let vel0 = vec![[0.0; D]; n_fluid];
+    let mut warnings = Vec::new();
+    let h = cfg.sph.h;
+    let dt_sound = integrate::dt_sound(h, cfg.fluid.c, cfg.sph.cfl_sound);
+    let mut sim = match Simulation::new(prm, sc.fluid, vel0, sc.wall) {
+        Ok(s) => s,
+        Err(e) => return Err(RunError::UnstableStart(e)),
+    };
+    let dt_force = integrate::dt_force(h, sim.max_acceleration(), cfg.sph.cfl_force);
+    if !cfg.sph.adaptive_dt {
+        if cfg.sph.dt > dt_sound {
+            warnings.push(format!(
+                "Δt = {:e} s exceeds the acoustic CFL limit {:.3e} s (0.25 h/c): expect a blow-up",
+                cfg.sph.dt, dt_sound
+            ));
+        }
+        if cfg.sph.dt > dt_force {
+            warnings.push(format!(
+                "Δt = {:e} s exceeds the force CFL limit {:.3e} s at t = 0 (max |a| = {:.3e} m/s²)",
+                cfg.sph.dt,
+                dt_force,
+                sim.max_acceleration()
+            ));
+        }
+    }
+    let mut samples = vec![sample(&sim, sc.dx)];
+    let mut next_sample = cfg.run.sample_dt;
+    let mut com_at_gravity: Option<Vec<f64>> = if cfg.run.t_gravity <= 0.0 {
+        Some(samples[0].com.clone())
+    } else {
+        None
+    };
+    let mut instability = None;
+    let mut stop = StopReason::EndTime;
+    let write_vtk = |sim: &Simulation<D>, index: u64| -> std::io::Result<()> {
+        if let Some(dir) = &opts.vtk_dir {
+            std::fs::create_dir_all(dir)?;
+            output::write_atomic(
+                &dir.join(format!("step_{index:06}.vtu")),
+                &output::particles_vtu(D, particle_rows(sim)),
+            )?;
+        }
+        Ok(())
+    };
+    if opts.vtk_every > 0 {
+        write_vtk(&sim, 0)?;
+    }
+    // a time epsilon so that t_end = k·Δt is reached despite round-off
+    let eps = 1e-9 * cfg.sph.dt;
+    loop {
+        if let Some(ms) = opts.max_steps {
+            if sim.steps() >= ms {
+                stop = StopReason::StepLimit;
+                break;
+            }
+        } else if sim.time() >= t_end - eps {
+            break;
+        }
+        match sim.step() {
+            Ok(StepEvent::Continue) => {}
+            Ok(StepEvent::ReachedWallEnd) => {
+                stop = StopReason::WallEnd;
+                break;
+            }
+            Err(e) => {
+                instability = Some(e);
+                stop = StopReason::Unstable;
+                break;
+            }
+        }
+        if com_at_gravity.is_none() && sim.time() >= cfg.run.t_gravity - eps {
+            com_at_gravity = Some(sample(&sim, sc.dx).com);
+        }
+        if sim.time() >= next_sample - eps {
+            samples.push(sample(&sim, sc.dx));
+            next_sample += cfg.run.sample_dt;
+        }
+        if opts.vtk_every > 0 && sim.steps() % opts.vtk_every == 0 {
+            write_vtk(&sim, sim.steps())?;
+        }
+        if sim.steps() % 200 == 0 {
+            observer(&Progress {
+                t: sim.time(),
+                t_end,
+                steps: sim.steps(),
+                max_steps: opts.max_steps,
+            });
+        }
+    }
+    if samples.last().is_none_or(|s| s.t < sim.time()) {
+        samples.push(sample(&sim, sc.dx));
+    }
+    let wall_time = started.elapsed().as_secs_f64();
+    let last = samples.last().expect("at least one sample");
+    let up = D - 1;
+    let slide_mm = com_at_gravity
+        .as_ref()
+        .map(|c| (c[up] - last.com[up]) * 1e3);
+    let summary = Summary {
+        version: crate::VERSION.to_string(),
+        dim: D,
+        mass_mg: cfg.scene.mass_mg,
+        particle_mass_total_mg: (D == 3).then(|| n_fluid as f64 * cfg.scene.particle_mass_kg * 1e6),
+        n_fluid,
+        n_wall,
+        n_wall_active: sim.active_wall_count(),
+        block_sides: sc.sides.to_vec(),
+        plan: sim.plan,
+        steps: sim.steps(),
+        t_end_s: sim.time(),
+        stop_reason: stop,
+        wall_time_s: wall_time,
+        steps_per_s: sim.steps() as f64 / wall_time.max(1e-9),
+        fluid_particle_steps_per_s: (sim.steps() as f64 * n_fluid as f64) / wall_time.max(1e-9),
+        dt_s: cfg.sph.dt,
+        dt_limit_sound_s: dt_sound,
+        dt_limit_force_s: dt_force,
+        warnings,
+        stable: instability.is_none(),
+        instability,
+        com_at_gravity_m: com_at_gravity,
+        com_final_m: last.com.clone(),
+        slide_mm,
+        final_speed_down_mm_s: -last.vcom[up] * 1e3,
+        receding_deg: None,
+        advancing_deg: None,
+        receding_err_deg: None,
+        advancing_err_deg: None,
+        status: None,
+    };
+    Ok(RunResult {
+        config: cfg.clone(),
+        summary,
+        samples,
+        sim,
+    })
+}
+
+/// Fluid rows, then the wall particles that matter (wetted, or within h of fluid at the end).
+pub fn particle_rows<const D: usize>(sim: &Simulation<D>) -> impl Iterator<Item = ParticleRow<'_>> {
+    let f = &sim.fluid;
+    let w = &sim.wall;
+    let zero: &'static [f64] = &[0.0; 3];
+    let fluid = (0..f.len()).map(move |i| ParticleRow {
+        pos: &f.pos[i],
+        vel: &f.vel[i],
+        rho: f.rho[i],
+        p: f.p[i],
+        kind: "fluid",
+        wet: false,
+    });
+    let active = sim.active_wall_mask();
+    let wall = (0..w.len())
+        .filter(move |&j| w.wet[j] || active[j])
+        .map(move |j| ParticleRow {
+            pos: &w.pos[j],
+            vel: &zero[..D],
+            rho: w.rho[j],
+            p: w.p[j],
+            kind: "wall",
+            wet: w.wet[j],
+        });
+    fluid.chain(wall)
+}
+
+/// Errors of a run (not instabilities, which are results).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("the start state is already unstable: {0}")]
+    UnstableStart(Instability),
+    #[error("writing results: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Write `config.toml`, `summary.json`, `timeseries.csv` and `particles_final.csv` into `dir`.
+pub fn write_outputs<const D: usize>(dir: &Path, res: &RunResult<D>) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    output::write_atomic(&dir.join("config.toml"), res.config.to_toml().as_bytes())?;
+    let json = serde_json::to_string_pretty(&res.summary).expect("summary serialises");
+    output::write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+    output::write_atomic(
+        &dir.join("timeseries.csv"),
+        &timeseries_csv::<D>(&res.samples),
+    )?;
+    output::write_atomic(
+        &dir.join("particles_final.csv"),
+        &output::particles_csv(D, particle_rows(&res.sim)),
+    )?;
+    Ok(())
+}
+
+/// The time series as CSV with units in the header.
+pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
+    let axes = &["x", "y", "z"][..D];
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["t_s".to_string()];
+    header.extend(axes.iter().map(|a| format!("com_{a}_m")));
+    header.extend(axes.iter().map(|a| format!("vcom_{a}_m_s")));
+    header.extend(
+        [
+            "kinetic_J",
+            "max_compression",
+            "max_abs_rho_err",
+            "contact_low_m",
+            "contact_high_m",
+            "n_wet",
+            "dt_s",
+        ]
+        .map(String::from),
+    );
+    w.write_record(&header).expect("in-memory write");
+    for s in samples {
+        let mut r = vec![format!("{:e}", s.t)];
+        r.extend(s.com.iter().chain(&s.vcom).map(|x| format!("{x:e}")));
+        r.extend(
+            [
+                s.kinetic,
+                s.max_compression,
+                s.max_abs_rho_err,
+                s.contact_low,
+                s.contact_high,
+            ]
+            .map(|x| format!("{x:e}")),
+        );
+        r.push(s.n_wet.to_string());
+        r.push(format!("{:e}", s.dt));
+        w.write_record(&r).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory write")
+}

@@ -1,0 +1,311 @@
+//! Neighbour search (thesis §3.4.4): a uniform cell grid of cell size h, so that every
+//! neighbour of a particle lies in its own or an adjacent cell (3^D cells).
+//!
+//! The thesis threads a linked list through each cell; here the grid is rebuilt by a stable
+//! counting sort, which stores each cell's particles contiguously (with a copy of their
+//! positions) and visits them in index order, so sums over neighbours are deterministic and
+//! independent of the thread count. Cells adjacent along the first axis are contiguous, so a
+//! stencil is 3^(D−1) contiguous runs.
+//!
+//! Neighbours are found once per step into [`PairList`]s; physics passes never search.
+
+use super::vector::{Vector, norm2, sub};
+use rayon::prelude::*;
+
+/// Particles handled together by one task in the parallel passes.
+pub const CHUNK: usize = 64;
+
+/// A uniform grid over a set of points, built by counting sort.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    origin: [f64; D],
+    inv_cell: f64,
+    dims: [usize; D],
+    /// `cell_start[c]..cell_start[c + 1]` is cell c's range in `order`.
+    cell_start: Vec<u32>,
+    /// Point indices sorted by cell, stable within a cell.
+    order: Vec<u32>,
+    /// Positions in `order`'s order.
+    sorted: Vec<Vector<D>>,
+    keys: Vec<u32>,
+}
+
+impl<const D: usize> Default for CellGrid<D> {
+    fn default() -> Self {
+        Self {
+            origin: [0.0; D],
+            inv_cell: 1.0,
+            dims: [1; D],
+            cell_start: vec![0, 0],
+            order: Vec::new(),
+            sorted: Vec::new(),
+            keys: Vec::new(),
+        }
+    }
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// A grid of cell size `cell` over the bounding box of `points`, padded by one cell, with
+    /// cell boundaries at integer multiples of `cell`.
+    pub fn build(points: &[Vector<D>], cell: f64) -> Self {
+        let mut g = Self::default();
+        g.rebuild(points, cell);
+        g
+    }
+
+    /// Rebuild in place, reusing the allocations.
+    pub fn rebuild(&mut self, points: &[Vector<D>], cell: f64) {
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for p in points {
+            for d in 0..D {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        if points.is_empty() {
+            lo = [0.0; D];
+            hi = [0.0; D];
+        }
+        self.inv_cell = 1.0 / cell;
+        let mut n_cells = 1usize;
+        for d in 0..D {
+            // snapped to the global lattice of spacing `cell`, so every grid shares its cells
+            self.origin[d] = ((lo[d] * self.inv_cell).floor() - 1.0) * cell;
+            self.dims[d] = ((hi[d] - self.origin[d]) * self.inv_cell).floor() as usize + 2;
+            n_cells *= self.dims[d];
+        }
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        keys.extend(points.iter().map(|p| self.key(p) as u32));
+        self.keys = keys;
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        for &k in &self.keys {
+            self.cell_start[k as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.clear();
+        self.order.resize(points.len(), 0);
+        self.sorted.clear();
+        self.sorted.resize(points.len(), [0.0; D]);
+        // `fill` is cell_start shifted: the next free slot of each cell.
+        let mut fill: Vec<u32> = self.cell_start[..n_cells].to_vec();
+        for (i, &k) in self.keys.iter().enumerate() {
+            let slot = fill[k as usize] as usize;
+            fill[k as usize] += 1;
+            self.order[slot] = i as u32;
+            self.sorted[slot] = points[i];
+        }
+    }
+
+    fn coords(&self, p: &Vector<D>) -> [isize; D] {
+        std::array::from_fn(|d| ((p[d] - self.origin[d]) * self.inv_cell).floor() as isize)
+    }
+
+    fn key(&self, p: &Vector<D>) -> usize {
+        let c = self.coords(p);
+        let mut k = 0usize;
+        for d in (0..D).rev() {
+            k = k * self.dims[d] + c[d].clamp(0, self.dims[d] as isize - 1) as usize;
+        }
+        k
+    }
+
+    /// Calls `f(j, slot)` for every point j in the 3^D cells around `p` (no distance test);
+    /// `slot` indexes [`Self::sorted_position`].
+    #[inline]
+    pub fn for_each_in_stencil(&self, p: &Vector<D>, mut f: impl FnMut(u32, usize)) {
+        let c = self.coords(p);
+        let mut lo = [0usize; D];
+        let mut hi = [0usize; D];
+        for d in 0..D {
+            let l = (c[d] - 1).max(0);
+            let h = (c[d] + 1).min(self.dims[d] as isize - 1);
+            if l > h {
+                return;
+            }
+            lo[d] = l as usize;
+            hi[d] = h as usize;
+        }
+        // odometer over axes 1..D; axis 0 is one contiguous run per row
+        let mut idx = lo;
+        loop {
+            let mut row = 0usize;
+            for d in (1..D).rev() {
+                row = row * self.dims[d] + idx[d];
+            }
+            let base = row * self.dims[0];
+            let a = self.cell_start[base + lo[0]] as usize;
+            let b = self.cell_start[base + hi[0] + 1] as usize;
+            for slot in a..b {
+                f(self.order[slot], slot);
+            }
+            let mut d = 1;
+            loop {
+                if d == D {
+                    return;
+                }
+                if idx[d] < hi[d] {
+                    idx[d] += 1;
+                    break;
+                }
+                idx[d] = lo[d];
+                d += 1;
+            }
+        }
+    }
+
+    /// The position of the point in sorted slot `slot`.
+    #[inline(always)]
+    pub fn sorted_position(&self, slot: usize) -> &Vector<D> {
+        &self.sorted[slot]
+    }
+
+    /// Calls `f(j, r)` for every point j within distance `radius` of `p`, in a fixed order.
+    #[inline]
+    pub fn for_each_within(&self, p: &Vector<D>, radius: f64, mut f: impl FnMut(u32, f64)) {
+        let r2max = radius * radius;
+        self.for_each_in_stencil(p, |j, slot| {
+            let r2 = norm2(&sub(p, &self.sorted[slot]));
+            if r2 < r2max {
+                f(j, r2.sqrt());
+            }
+        });
+    }
+}
+
+/// Neighbour lists of a contiguous block of [`CHUNK`] query particles, in CSR form.
+#[derive(Clone, Debug, Default)]
+pub struct PairChunk {
+    /// `start[k]..start[k + 1]` are the neighbours of query particle `first + k`.
+    pub start: Vec<u32>,
+    pub j: Vec<u32>,
+    /// distances |rᵢⱼ| (m)
+    pub r: Vec<f64>,
+}
+
+impl PairChunk {
+    /// Neighbour indices and distances of the chunk's k-th particle.
+    #[inline(always)]
+    pub fn of(&self, k: usize) -> (&[u32], &[f64]) {
+        let a = self.start[k] as usize;
+        let b = self.start[k + 1] as usize;
+        (&self.j[a..b], &self.r[a..b])
+    }
+}
+
+/// For each query particle, the points of a grid within distance h (strictly inside the
+/// kernel support), chunked so the passes can run in parallel without sharing writes.
+#[derive(Clone, Debug, Default)]
+pub struct PairList {
+    pub chunks: Vec<PairChunk>,
+}
+
+impl PairList {
+    /// Rebuild the lists of `queries` against `grid`; with `exclude_self` the pair (i, i) is
+    /// skipped (queries and grid points are the same set).
+    pub fn rebuild<const D: usize>(
+        &mut self,
+        queries: &[Vector<D>],
+        grid: &CellGrid<D>,
+        h: f64,
+        exclude_self: bool,
+    ) {
+        let n_chunks = queries.len().div_ceil(CHUNK);
+        self.chunks.resize_with(n_chunks, PairChunk::default);
+        self.chunks
+            .par_iter_mut()
+            .zip(queries.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(c, (chunk, qs))| {
+                chunk.start.clear();
+                chunk.j.clear();
+                chunk.r.clear();
+                chunk.start.push(0);
+                for (k, p) in qs.iter().enumerate() {
+                    let i = (c * CHUNK + k) as u32;
+                    grid.for_each_within(p, h, |j, r| {
+                        if !(exclude_self && j == i) {
+                            chunk.j.push(j);
+                            chunk.r.push(r);
+                        }
+                    });
+                    chunk.start.push(chunk.j.len() as u32);
+                }
+            });
+    }
+
+    /// Number of stored pairs.
+    pub fn len(&self) -> usize {
+        self.chunks.iter().map(|c| c.j.len()).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Neighbours of particle i.
+    pub fn of(&self, i: usize) -> (&[u32], &[f64]) {
+        self.chunks[i / CHUNK].of(i % CHUNK)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg_points<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                std::array::from_fn(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (s >> 11) as f64 / (1u64 << 53) as f64
+                })
+            })
+            .collect()
+    }
+
+    fn check_against_brute_force<const D: usize>() {
+        let pts = lcg_points::<D>(700, 7);
+        let h = 0.13;
+        let grid = CellGrid::build(&pts, h);
+        let mut list = PairList::default();
+        list.rebuild(&pts, &grid, h, true);
+        for i in 0..pts.len() {
+            let mut brute: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&j| j as usize != i && norm2(&sub(&pts[i], &pts[j as usize])) < h * h)
+                .collect();
+            let (js, rs) = list.of(i);
+            let mut got = js.to_vec();
+            got.sort();
+            brute.sort();
+            assert_eq!(got, brute, "particle {i}");
+            for (&j, &r) in js.iter().zip(rs) {
+                assert!((r - norm2(&sub(&pts[i], &pts[j as usize])).sqrt()).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn grid_finds_exactly_the_brute_force_neighbours() {
+        check_against_brute_force::<2>();
+        check_against_brute_force::<3>();
+    }
+
+    #[test]
+    fn queries_outside_the_grid_find_nothing_or_the_edge() {
+        let pts = vec![[0.0, 0.0], [0.05, 0.0]];
+        let grid = CellGrid::build(&pts, 0.1);
+        let mut n = 0;
+        grid.for_each_within(&[10.0, 10.0], 0.1, |_, _| n += 1);
+        assert_eq!(n, 0);
+        grid.for_each_within(&[-0.08, 0.0], 0.1, |_, _| n += 1);
+        assert_eq!(n, 1);
+    }
+}

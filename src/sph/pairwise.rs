@@ -1,0 +1,135 @@
+//! The pairwise cohesion/adhesion force of Tartakovsky & Meakin (thesis eq. 3.21):
+//! Fᵢⱼ = sᵢⱼ f(|rᵢⱼ|/h) (rⱼ − rᵢ)/|rⱼ − rᵢ| for |rᵢⱼ| ≤ h, else 0, so Fᵢⱼ = −Fⱼᵢ.
+//!
+//! `f` is the attraction profile: positive pulls i towards j.
+//! - [`Profile::Thesis`]: f(q) = cos(πq/2), attraction everywhere on the support (the thesis's form).
+//! - [`Profile::Tartakovsky`]: f(q) = −cos(3πq/2), the original 2005 form: repulsion for
+//!   q < 1/3, attraction beyond.
+//!
+//! sᵢⱼ takes three values: fluid–fluid, fluid–wetted wall, fluid–non-wetted wall. How the
+//! thesis's numbers map to SI is a reading, not a given: see [`SUnit`].
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The force profile f(q).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Profile {
+    /// cos(0.5π q), the thesis's eq. 3.21.
+    Thesis,
+    /// −cos(1.5π q), Tartakovsky & Meakin (2005).
+    Tartakovsky,
+}
+
+impl Profile {
+    /// f(q) for q = r/h; zero for q > 1.
+    #[inline(always)]
+    pub fn f(self, q: f64) -> f64 {
+        if q > 1.0 {
+            return 0.0;
+        }
+        match self {
+            Profile::Thesis => (0.5 * PI * q).cos(),
+            Profile::Tartakovsky => -(1.5 * PI * q).cos(),
+        }
+    }
+}
+
+/// The unit in which the strengths sᵢⱼ are given. The acceleration a pair adds to particle i is
+/// `scale · s · f(q) · e_ij / m_i`, with `scale` from [`SUnit::to_si`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SUnit {
+    /// s in N (3D) or N/m per unit depth (2D), the SI reading of Fᵢ/mᵢ.
+    Si,
+    /// s in the units of a code that works in millimetres, milligrams and milliseconds:
+    /// force mg·mm/ms² = 1e-3 N in 3D; per unit depth mg·mm/ms²/mm = 1 N/m in 2D, so in 2D this
+    /// reading equals the SI one.
+    MmMgMs,
+    /// s is itself an acceleration per pair (m/s²): Fᵢ/mᵢ read as Σ sᵢⱼ f eᵢⱼ.
+    Acceleration,
+}
+
+impl SUnit {
+    /// Factor that turns s into SI force (N, or N/m in 2D); `None` for the acceleration reading.
+    pub fn to_si(self, dim: usize) -> Option<f64> {
+        match self {
+            SUnit::Si => Some(1.0),
+            SUnit::MmMgMs => Some(if dim == 3 { 1e-3 } else { 1.0 }),
+            SUnit::Acceleration => None,
+        }
+    }
+
+    /// Per-pair acceleration coefficient (m/s²) for strength `s` on a particle of mass `m`.
+    pub fn accel_coefficient(self, s: f64, m: f64, dim: usize) -> f64 {
+        match self.to_si(dim) {
+            Some(k) => k * s / m,
+            None => s,
+        }
+    }
+}
+
+/// Fᵢⱼ/s as a vector from the pair's separation `rij = rᵢ − rⱼ` and distance `r`:
+/// f(r/h)·(rⱼ − rᵢ)/r. Zero at r = 0 (no direction) and beyond h.
+#[inline(always)]
+pub fn unit_force<const D: usize>(
+    profile: Profile,
+    rij: &[f64; D],
+    r: f64,
+    inv_h: f64,
+) -> [f64; D] {
+    if r <= 0.0 {
+        return [0.0; D];
+    }
+    let k = -profile.f(r * inv_h) / r;
+    std::array::from_fn(|d| k * rij[d])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profiles_follow_their_formulas() {
+        assert!((Profile::Thesis.f(0.0) - 1.0).abs() < 1e-15);
+        assert!(Profile::Thesis.f(1.0).abs() < 1e-15);
+        assert_eq!(Profile::Thesis.f(1.01), 0.0);
+        assert!((Profile::Thesis.f(0.5) - (PI / 4.0).cos()).abs() < 1e-15);
+        // TM: repulsive at short range, attractive at long range
+        assert!(Profile::Tartakovsky.f(0.1) < 0.0);
+        assert!(Profile::Tartakovsky.f(0.6) > 0.0);
+        assert!(Profile::Tartakovsky.f(1.0 / 3.0).abs() < 1e-15);
+        assert_eq!(Profile::Tartakovsky.f(1.2), 0.0);
+    }
+
+    #[test]
+    fn force_is_antisymmetric_attractive_and_zero_beyond_support() {
+        let ri = [0.0, 0.0, 0.0];
+        let rj = [1e-4, 2e-4, -0.5e-4];
+        let rij: [f64; 3] = std::array::from_fn(|d| ri[d] - rj[d]);
+        let rji: [f64; 3] = std::array::from_fn(|d| rj[d] - ri[d]);
+        let r = (rij.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        let inv_h = 1.0 / 4e-4;
+        let fij = unit_force(Profile::Thesis, &rij, r, inv_h);
+        let fji = unit_force(Profile::Thesis, &rji, r, inv_h);
+        for d in 0..3 {
+            assert_eq!(fij[d], -fji[d]);
+            // attraction: i is pulled towards j
+            assert!(fij[d] * rji[d] >= 0.0);
+        }
+        let mag = fij.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((mag - (0.5 * PI * r * inv_h).cos()).abs() < 1e-12);
+        let far = [5e-4, 0.0, 0.0];
+        assert_eq!(unit_force(Profile::Thesis, &far, 5e-4, inv_h), [0.0; 3]);
+        assert_eq!(unit_force(Profile::Thesis, &[0.0; 3], 0.0, inv_h), [0.0; 3]);
+    }
+
+    #[test]
+    fn unit_readings() {
+        assert_eq!(SUnit::Si.accel_coefficient(2.0, 0.5, 3), 4.0);
+        assert_eq!(SUnit::MmMgMs.accel_coefficient(2.0, 0.5, 3), 4e-3);
+        assert_eq!(SUnit::MmMgMs.accel_coefficient(2.0, 0.5, 2), 4.0);
+        assert_eq!(SUnit::Acceleration.accel_coefficient(2.0, 0.5, 3), 2.0);
+    }
+}

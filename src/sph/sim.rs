@@ -1,0 +1,560 @@
+//! The run loop: one explicit step is neighbours → wet update → density (fluid, then the
+//! wall particles that fluid can see) → pressure → forces → integrate, then the blow-up checks.
+//!
+//! The [`Plan`] is fixed when the simulation is built from its parameters: a term whose
+//! coefficients are zero is compiled out of the pair loop (const generics), there is no wall
+//! code without wall particles, and gravity is not applied before `t_gravity`.
+
+use super::eos::Tait;
+use super::integrate;
+use super::kernel::Quintic;
+use super::neighbours::{CHUNK, CellGrid, PairList};
+use super::pairwise::Profile;
+use super::particles::{Fluid, Wall};
+use super::vector::{Vector, axpy, dot, is_finite, norm2, sub};
+use super::viscosity::Monaghan;
+use super::wall::{WetRule, wets_by_distance};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Everything the solver needs, in SI units, already resolved from the configuration.
+#[derive(Clone, Debug)]
+pub struct Params<const D: usize> {
+    pub kernel: Quintic<D>,
+    pub eos: Tait,
+    pub visc: Monaghan,
+    pub profile: Profile,
+    /// Per-pair acceleration coefficients (m/s²) of the pairwise force: fluid–fluid,
+    /// fluid–wetted wall, fluid–non-wetted wall (scale·s/m, see [`super::pairwise::SUnit`]).
+    pub k_ff: f64,
+    pub k_fw: f64,
+    pub k_fn: f64,
+    /// particle masses (kg, or kg/m per unit depth in 2D)
+    pub m_fluid: f64,
+    pub m_wall: f64,
+    /// gravity vector (m/s²), switched on at `t_gravity` (s)
+    pub gravity: Vector<D>,
+    pub t_gravity: f64,
+    pub wet_rule: WetRule,
+    /// wet radius of the distance rule (m)
+    pub wet_radius: f64,
+    /// fixed time step, or the upper bound of the adaptive one (s)
+    pub dt: f64,
+    pub adaptive_dt: bool,
+    /// CFL coefficients of the acoustic and the force limit (0.25 in the thesis)
+    pub cfl_sound: f64,
+    pub cfl_force: f64,
+    pub limits: Limits<D>,
+}
+
+/// What counts as a blown-up run, and where the wall ends.
+#[derive(Clone, Debug)]
+pub struct Limits<const D: usize> {
+    /// largest allowed ρ/ρ₀ − 1 (compression; a free surface reads low densities by design)
+    pub max_compression: f64,
+    /// the box a fluid particle must stay in (m)
+    pub domain_lo: Vector<D>,
+    pub domain_hi: Vector<D>,
+    /// a fluid particle with x below this has crossed into the wall (m)
+    pub wall_cross_x: Option<f64>,
+    /// the lower end of the wall along the last axis: a fluid particle below it ends the run
+    /// normally (the droplet has slid off the modelled wall)
+    pub wall_end: Option<f64>,
+}
+
+/// Which terms are in the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Plan {
+    pub viscosity: bool,
+    pub cohesion: bool,
+    pub wall: bool,
+    pub adhesion: bool,
+}
+
+/// Why a run was stopped as unstable.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Cause {
+    /// a position, acceleration or density became NaN or infinite
+    NonFinite,
+    /// ρ/ρ₀ − 1 exceeded the limit
+    Compression { value: f64, limit: f64 },
+    /// a fluid particle left the domain box
+    LeftDomain,
+    /// a fluid particle passed through the wall surface
+    CrossedWall,
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Cause::NonFinite => write!(f, "non-finite value"),
+            Cause::Compression { value, limit } => {
+                write!(f, "density error ρ/ρ0 − 1 = {value:.3} beyond {limit}")
+            }
+            Cause::LeftDomain => write!(f, "particle left the domain"),
+            Cause::CrossedWall => write!(f, "particle crossed the wall"),
+        }
+    }
+}
+
+/// Where and when a run blew up.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Instability {
+    pub step: u64,
+    pub time_s: f64,
+    pub cause: Cause,
+    pub particle: usize,
+    pub position_m: Vec<f64>,
+}
+
+impl std::fmt::Display for Instability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "unstable at step {} (t = {:.6} s): {} (fluid particle {} at {:?} m)",
+            self.step, self.time_s, self.cause, self.particle, self.position_m
+        )
+    }
+}
+
+/// What a completed step reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepEvent {
+    Continue,
+    /// the droplet reached the lower end of the wall: the run ends here, stable
+    ReachedWallEnd,
+}
+
+/// A running simulation.
+pub struct Simulation<const D: usize> {
+    pub params: Params<D>,
+    pub plan: Plan,
+    pub fluid: Fluid<D>,
+    pub wall: Wall<D>,
+    fluid_grid: CellGrid<D>,
+    wall_grid: CellGrid<D>,
+    ff: PairList,
+    fw: PairList,
+    /// wall particles within h of a fluid particle this step (sorted)
+    active_wall: Vec<u32>,
+    active_rho: Vec<f64>,
+    t: f64,
+    step: u64,
+    dt: f64,
+    max_acc: f64,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Set up particles, compute a(0) and the staggered start v(−Δt/2) = v₀ − a₀Δt/2.
+    pub fn new(
+        params: Params<D>,
+        fluid_pos: Vec<Vector<D>>,
+        fluid_vel: Vec<Vector<D>>,
+        wall_pos: Vec<Vector<D>>,
+    ) -> Result<Self, Instability> {
+        let h = params.kernel.h();
+        let plan = Plan {
+            viscosity: params.visc.is_active(),
+            cohesion: params.k_ff != 0.0,
+            wall: !wall_pos.is_empty(),
+            adhesion: !wall_pos.is_empty() && (params.k_fw != 0.0 || params.k_fn != 0.0),
+        };
+        let mut wall = Wall::new(wall_pos);
+        let wall_grid = CellGrid::build(&wall.pos, h);
+        // The wall's own density contribution (self included) never changes: computed once.
+        let rho_wall: Vec<f64> = wall
+            .pos
+            .par_iter()
+            .map(|p| {
+                let mut s = 0.0;
+                wall_grid.for_each_within(p, h, |_, r| s += params.kernel.w(r));
+                params.m_wall * s
+            })
+            .collect();
+        wall.rho.clone_from(&rho_wall);
+        wall.p = wall.rho.iter().map(|&r| params.eos.pressure(r)).collect();
+        wall.rho_wall = rho_wall;
+        let dt = params.dt;
+        let mut sim = Self {
+            fluid: Fluid::new(fluid_pos, fluid_vel),
+            wall,
+            fluid_grid: CellGrid::default(),
+            wall_grid,
+            ff: PairList::default(),
+            fw: PairList::default(),
+            active_wall: Vec::new(),
+            active_rho: Vec::new(),
+            plan,
+            params,
+            t: 0.0,
+            step: 0,
+            dt,
+            max_acc: 0.0,
+        };
+        sim.check_domain()?;
+        sim.accelerations();
+        sim.check()?;
+        if sim.params.adaptive_dt {
+            sim.dt = sim.stable_dt();
+        }
+        integrate::start(
+            &mut sim.fluid.vel_half,
+            &sim.fluid.vel,
+            &sim.fluid.acc,
+            sim.dt,
+        );
+        Ok(sim)
+    }
+
+    /// Simulated time t (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// The step size Δt used by the last step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Largest |aᵢ| at the current time (m/s²).
+    pub fn max_acceleration(&self) -> f64 {
+        self.max_acc
+    }
+
+    /// Neighbour pairs found this step: (fluid–fluid, fluid–wall).
+    pub fn pair_counts(&self) -> (usize, usize) {
+        (self.ff.len(), self.fw.len())
+    }
+
+    /// Which wall particles fluid could see this step.
+    pub fn active_wall_mask(&self) -> Vec<bool> {
+        let mut m = vec![false; self.wall.len()];
+        for &j in &self.active_wall {
+            m[j as usize] = true;
+        }
+        m
+    }
+
+    /// Wall particles that fluid could see this step.
+    pub fn active_wall_count(&self) -> usize {
+        self.active_wall.len()
+    }
+
+    /// The largest stable step by both CFL limits, capped by the configured Δt.
+    pub fn stable_dt(&self) -> f64 {
+        let p = &self.params;
+        let h = p.kernel.h();
+        let limit = integrate::dt_sound(h, p.eos.c, p.cfl_sound).min(integrate::dt_force(
+            h,
+            self.max_acc,
+            p.cfl_force,
+        ));
+        limit.min(p.dt)
+    }
+
+    /// Advance one step.
+    pub fn step(&mut self) -> Result<StepEvent, Instability> {
+        let dt_prev = self.dt;
+        if self.params.adaptive_dt {
+            self.dt = self.stable_dt();
+        }
+        let kick = 0.5 * (dt_prev + self.dt);
+        integrate::kick_drift(
+            &mut self.fluid.pos,
+            &mut self.fluid.vel_half,
+            &self.fluid.acc,
+            kick,
+            self.dt,
+        );
+        self.t += self.dt;
+        self.step += 1;
+        if let Some(end) = self.params.limits.wall_end
+            && self.fluid.pos.iter().any(|p| p[D - 1] < end)
+        {
+            return Ok(StepEvent::ReachedWallEnd);
+        }
+        self.check_domain()?;
+        integrate::synchronise(
+            &mut self.fluid.vel,
+            &self.fluid.vel_half,
+            &self.fluid.acc,
+            self.dt,
+        );
+        self.accelerations();
+        self.check()?;
+        Ok(StepEvent::Continue)
+    }
+
+    fn unstable(&self, i: usize, cause: Cause) -> Instability {
+        Instability {
+            step: self.step,
+            time_s: self.t,
+            cause,
+            particle: i,
+            position_m: self.fluid.pos[i].to_vec(),
+        }
+    }
+
+    /// Positions must be finite and inside the domain before the grid is built over them.
+    fn check_domain(&self) -> Result<(), Instability> {
+        let lim = &self.params.limits;
+        for (i, p) in self.fluid.pos.iter().enumerate() {
+            if !is_finite(p) {
+                return Err(self.unstable(i, Cause::NonFinite));
+            }
+            if let Some(x) = lim.wall_cross_x
+                && p[0] < x
+            {
+                return Err(self.unstable(i, Cause::CrossedWall));
+            }
+            if (0..D).any(|d| p[d] < lim.domain_lo[d] || p[d] > lim.domain_hi[d]) {
+                return Err(self.unstable(i, Cause::LeftDomain));
+            }
+        }
+        Ok(())
+    }
+
+    /// Densities and accelerations must be finite, compression bounded.
+    fn check(&mut self) -> Result<(), Instability> {
+        let rho0 = self.params.eos.rho0;
+        let limit = self.params.limits.max_compression;
+        let mut max_a2: f64 = 0.0;
+        for i in 0..self.fluid.len() {
+            let a = &self.fluid.acc[i];
+            let rho = self.fluid.rho[i];
+            if !is_finite(a) || !rho.is_finite() {
+                return Err(self.unstable(i, Cause::NonFinite));
+            }
+            let e = rho / rho0 - 1.0;
+            if e > limit {
+                return Err(self.unstable(i, Cause::Compression { value: e, limit }));
+            }
+            max_a2 = max_a2.max(norm2(a));
+        }
+        self.max_acc = max_a2.sqrt();
+        Ok(())
+    }
+
+    /// a(t) from r(t) and v(t).
+    fn accelerations(&mut self) {
+        let h = self.params.kernel.h();
+        self.fluid_grid.rebuild(&self.fluid.pos, h);
+        self.ff.rebuild(&self.fluid.pos, &self.fluid_grid, h, true);
+        if self.plan.wall {
+            self.fw.rebuild(&self.fluid.pos, &self.wall_grid, h, false);
+            self.update_wet();
+        }
+        self.density();
+        if self.plan.wall {
+            self.wall_density();
+        }
+        let eos = self.params.eos;
+        self.fluid
+            .p
+            .par_iter_mut()
+            .zip(self.fluid.rho.par_iter())
+            .for_each(|(p, &rho)| *p = eos.pressure(rho));
+        match (self.plan.viscosity, self.plan.cohesion) {
+            (true, true) => self.forces::<true, true>(),
+            (true, false) => self.forces::<true, false>(),
+            (false, true) => self.forces::<false, true>(),
+            (false, false) => self.forces::<false, false>(),
+        }
+        if self.plan.wall {
+            if self.plan.viscosity {
+                self.wall_forces::<true>();
+            } else {
+                self.wall_forces::<false>();
+            }
+        }
+        if self.t >= self.params.t_gravity {
+            let g = self.params.gravity;
+            self.fluid.acc.par_iter_mut().for_each(|a| axpy(a, 1.0, &g));
+        }
+    }
+
+    fn update_wet(&mut self) {
+        match self.params.wet_rule {
+            WetRule::Distance => {
+                let radius = self.params.wet_radius;
+                for chunk in &self.fw.chunks {
+                    for (&j, &r) in chunk.j.iter().zip(&chunk.r) {
+                        if wets_by_distance(r, radius) {
+                            self.wall.wet[j as usize] = true;
+                        }
+                    }
+                }
+            }
+            WetRule::Cell => {
+                for p in &self.fluid.pos {
+                    self.wall_grid
+                        .for_each_in_stencil(p, |j, _| self.wall.wet[j as usize] = true);
+                }
+            }
+        }
+    }
+
+    /// Summation density ρᵢ = Σⱼ mⱼWᵢⱼ, self included (thesis eq. 3.15).
+    fn density(&mut self) {
+        let k = self.params.kernel;
+        let (mf, mw) = (self.params.m_fluid, self.params.m_wall);
+        let w0 = k.w(0.0);
+        let fw = &self.fw;
+        let wall = self.plan.wall;
+        self.fluid
+            .rho
+            .par_chunks_mut(CHUNK)
+            .zip(self.ff.chunks.par_iter())
+            .enumerate()
+            .for_each(|(c, (rho, ff))| {
+                for (kk, rho_i) in rho.iter_mut().enumerate() {
+                    let (_, rs) = ff.of(kk);
+                    let mut s = w0;
+                    for &r in rs {
+                        s += k.w(r);
+                    }
+                    let mut sw = 0.0;
+                    if wall {
+                        let (_, rs) = fw.chunks[c].of(kk);
+                        for &r in rs {
+                            sw += k.w(r);
+                        }
+                    }
+                    *rho_i = mf * s + mw * sw;
+                }
+            });
+    }
+
+    /// Density and pressure of the wall particles within h of fluid: their fixed wall part
+    /// plus the fluid's.
+    fn wall_density(&mut self) {
+        self.active_wall.clear();
+        for chunk in &self.fw.chunks {
+            self.active_wall.extend_from_slice(&chunk.j);
+        }
+        self.active_wall.sort_unstable();
+        self.active_wall.dedup();
+        let k = self.params.kernel;
+        let h = k.h();
+        let mf = self.params.m_fluid;
+        let grid = &self.fluid_grid;
+        let wall = &self.wall;
+        self.active_rho.clear();
+        self.active_wall
+            .par_iter()
+            .map(|&j| {
+                let mut s = 0.0;
+                grid.for_each_within(&wall.pos[j as usize], h, |_, r| s += k.w(r));
+                wall.rho_wall[j as usize] + mf * s
+            })
+            .collect_into_vec(&mut self.active_rho);
+        for (&j, &rho) in self.active_wall.iter().zip(&self.active_rho) {
+            self.wall.rho[j as usize] = rho;
+            self.wall.p[j as usize] = self.params.eos.pressure(rho);
+        }
+    }
+
+    /// Fluid–fluid pair forces (thesis eq. 3.22): pressure, artificial viscosity, cohesion.
+    /// Every pair term lies along rᵢⱼ, so it is summed as one scalar times rᵢⱼ.
+    fn forces<const VISC: bool, const COHESION: bool>(&mut self) {
+        let prm = &self.params;
+        let k = prm.kernel;
+        let inv_h = 1.0 / k.h();
+        let visc = prm.visc;
+        let (m, k_ff, profile) = (prm.m_fluid, prm.k_ff, prm.profile);
+        let (pos, vel, rho, p) = (
+            &self.fluid.pos,
+            &self.fluid.vel,
+            &self.fluid.rho,
+            &self.fluid.p,
+        );
+        self.fluid
+            .acc
+            .par_chunks_mut(CHUNK)
+            .zip(self.ff.chunks.par_iter())
+            .enumerate()
+            .for_each(|(c, (acc, ff))| {
+                for (kk, a) in acc.iter_mut().enumerate() {
+                    let i = c * CHUNK + kk;
+                    let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
+                    let pterm_i = p[i] / (rhoi * rhoi);
+                    let mut sum = [0.0; D];
+                    let (js, rs) = ff.of(kk);
+                    for (&j, &r) in js.iter().zip(rs) {
+                        let j = j as usize;
+                        if r <= 0.0 {
+                            continue;
+                        }
+                        let rij = sub(pi, &pos[j]);
+                        let rhoj = rho[j];
+                        let mut coef = pterm_i + p[j] / (rhoj * rhoj);
+                        if VISC {
+                            let vr = dot(&sub(vi, &vel[j]), &rij);
+                            coef += visc.pi(vr, r * r, rhoi, rhoj);
+                        }
+                        let mut s = -m * coef * k.grad_factor(r);
+                        if COHESION {
+                            s -= k_ff * profile.f(r * inv_h) / r;
+                        }
+                        axpy(&mut sum, s, &rij);
+                    }
+                    *a = sum;
+                }
+            });
+    }
+
+    /// Fluid–wall pair forces: pressure and viscosity against a wall at rest, and adhesion with
+    /// the wetted or non-wetted strength.
+    fn wall_forces<const VISC: bool>(&mut self) {
+        let prm = &self.params;
+        let k = prm.kernel;
+        let inv_h = 1.0 / k.h();
+        let visc = prm.visc;
+        let (mw, k_fw, k_fn, profile) = (prm.m_wall, prm.k_fw, prm.k_fn, prm.profile);
+        let adhesion = self.plan.adhesion;
+        let (pos, vel, rho, p) = (
+            &self.fluid.pos,
+            &self.fluid.vel,
+            &self.fluid.rho,
+            &self.fluid.p,
+        );
+        let wall = &self.wall;
+        self.fluid
+            .acc
+            .par_chunks_mut(CHUNK)
+            .zip(self.fw.chunks.par_iter())
+            .enumerate()
+            .for_each(|(c, (acc, fw))| {
+                for (kk, a) in acc.iter_mut().enumerate() {
+                    let i = c * CHUNK + kk;
+                    let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
+                    let pterm_i = p[i] / (rhoi * rhoi);
+                    let (js, rs) = fw.of(kk);
+                    for (&j, &r) in js.iter().zip(rs) {
+                        let j = j as usize;
+                        if r <= 0.0 {
+                            continue;
+                        }
+                        let rij = sub(pi, &wall.pos[j]);
+                        let rhoj = wall.rho[j];
+                        let mut coef = pterm_i + wall.p[j] / (rhoj * rhoj);
+                        if VISC {
+                            coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
+                        }
+                        let mut s = -mw * coef * k.grad_factor(r);
+                        if adhesion {
+                            let kk = if wall.wet[j] { k_fw } else { k_fn };
+                            s -= kk * profile.f(r * inv_h) / r;
+                        }
+                        axpy(a, s, &rij);
+                    }
+                }
+            });
+    }
+}

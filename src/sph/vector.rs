@@ -1,0 +1,36 @@
+//! Small fixed-size vector helpers over `[f64; D]`, so the dimension stays a const generic.
+
+/// A point or vector in `D` dimensions.
+pub type Vector<const D: usize> = [f64; D];
+
+#[inline(always)]
+pub fn sub<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> Vector<D> {
+    std::array::from_fn(|k| a[k] - b[k])
+}
+
+#[inline(always)]
+pub fn dot<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> f64 {
+    let mut s = 0.0;
+    for k in 0..D {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+#[inline(always)]
+pub fn norm2<const D: usize>(a: &Vector<D>) -> f64 {
+    dot(a, a)
+}
+
+/// `a += s * b`
+#[inline(always)]
+pub fn axpy<const D: usize>(a: &mut Vector<D>, s: f64, b: &Vector<D>) {
+    for k in 0..D {
+        a[k] += s * b[k];
+    }
+}
+
+#[inline(always)]
+pub fn is_finite<const D: usize>(a: &Vector<D>) -> bool {
+    a.iter().all(|x| x.is_finite())
+}
