@@ -86,6 +86,9 @@ pub struct SphConfig {
     pub cfl_sound: f64,
     /// CFL coefficient of Δt ≤ C (h/|a|)^½
     pub cfl_force: f64,
+    /// Verlet skin as a fraction of h: neighbour candidates are searched within h(1 + skin) and
+    /// searched again only when a particle has moved skin·h/2 (0 = search every step)
+    pub skin: f64,
     /// Monaghan α_Π (dimensionless)
     pub alpha_visc: f64,
     /// Monaghan β_Π (dimensionless)
@@ -126,6 +129,10 @@ pub struct WallConfig {
     pub wet_rule: WetRule,
     /// wet radius of the distance rule, in units of Δx
     pub wet_radius_dx: f64,
+    /// clamp the wall particles' EOS pressure at zero. A wall particle's summation density
+    /// lacks the half space behind it, so without the clamp a dry wall reads ρ ≈ ρ₀/2 and a
+    /// pressure near −B that sucks fluid into the wall (an artefact of the layer count).
+    pub clamp_negative_pressure: bool,
 }
 
 /// The run.
@@ -177,6 +184,7 @@ impl Config {
                 adaptive_dt: false,
                 cfl_sound: 0.25,
                 cfl_force: 0.25,
+                skin: 0.1,
                 alpha_visc: 0.1,
                 beta_visc: 0.0,
             },
@@ -195,6 +203,7 @@ impl Config {
                 lateral_margin_m: 0.002,
                 wet_rule: WetRule::Distance,
                 wet_radius_dx: 1.2,
+                clamp_negative_pressure: true,
             },
             run: RunConfig {
                 t_end,
@@ -274,6 +283,9 @@ impl Config {
             }
         }
         non_negative("sph.alpha_visc", self.sph.alpha_visc)?;
+        if !(0.0..=1.0).contains(&self.sph.skin) {
+            return Err(invalid(format!("sph.skin must be in [0, 1] (got {})", self.sph.skin)));
+        }
         non_negative("sph.beta_visc", self.sph.beta_visc)?;
         let dx = self.dx();
         if dx > self.sph.h {

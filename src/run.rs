@@ -144,6 +144,8 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         t_gravity: cfg.run.t_gravity,
         wet_rule: cfg.wall.wet_rule,
         wet_radius: cfg.wall.wet_radius_dx * sc.dx,
+        wall_pressure_floor: cfg.wall.clamp_negative_pressure,
+        skin: cfg.sph.skin,
         dt: cfg.sph.dt,
         adaptive_dt: cfg.sph.adaptive_dt,
         cfl_sound: cfg.sph.cfl_sound,

@@ -7,7 +7,9 @@
 //! independent of the thread count. Cells adjacent along the first axis are contiguous, so a
 //! stencil is 3^(D−1) contiguous runs.
 //!
-//! Neighbours are found once per step into [`PairList`]s; physics passes never search.
+//! Neighbours are found into Verlet candidate lists of radius h + skin, rebuilt only when some
+//! particle has moved more than skin/2 since the last build; each step filters them into the
+//! [`PairList`]s of pairs within h, which the physics passes read (they never search).
 
 use super::vector::{Vector, norm2, sub};
 use rayon::prelude::*;
@@ -205,8 +207,9 @@ pub struct PairList {
 }
 
 impl PairList {
-    /// Rebuild the lists of `queries` against `grid`; with `exclude_self` the pair (i, i) is
-    /// skipped (queries and grid points are the same set).
+    /// Rebuild the lists of `queries` against `grid` within `h` (the grid's cells must be at
+    /// least `h`); with `exclude_self` the pair (i, i) is skipped (queries and grid points are
+    /// the same set).
     pub fn rebuild<const D: usize>(
         &mut self,
         queries: &[Vector<D>],
@@ -234,6 +237,34 @@ impl PairList {
                         }
                     });
                     chunk.start.push(chunk.j.len() as u32);
+                }
+            });
+    }
+
+    /// Keep, from the candidate lists `cand` (built with a larger radius), the pairs now closer
+    /// than `h`, with their current distances. Same chunks, same order: deterministic.
+    pub fn filter_from<const D: usize>(&mut self, cand: &PairList, qpos: &[Vector<D>], ppos: &[Vector<D>], h: f64) {
+        let h2 = h * h;
+        self.chunks.resize_with(cand.chunks.len(), PairChunk::default);
+        self.chunks
+            .par_iter_mut()
+            .zip(cand.chunks.par_iter())
+            .zip(qpos.par_chunks(CHUNK))
+            .for_each(|((out, cc), qs)| {
+                out.start.clear();
+                out.j.clear();
+                out.r.clear();
+                out.start.push(0);
+                for (k, p) in qs.iter().enumerate() {
+                    let (js, _) = cc.of(k);
+                    for &j in js {
+                        let r2 = norm2(&sub(p, &ppos[j as usize]));
+                        if r2 < h2 {
+                            out.j.push(j);
+                            out.r.push(r2.sqrt());
+                        }
+                    }
+                    out.start.push(out.j.len() as u32);
                 }
             });
     }

@@ -29,9 +29,11 @@ impl Profile {
         if q > 1.0 {
             return 0.0;
         }
+        let c = cos_half_pi(q);
         match self {
-            Profile::Thesis => (0.5 * PI * q).cos(),
-            Profile::Tartakovsky => -(1.5 * PI * q).cos(),
+            Profile::Thesis => c,
+            // cos 3x = 4cos³x − 3cos x
+            Profile::Tartakovsky => -(4.0 * c * c - 3.0) * c,
         }
     }
 }
@@ -68,6 +70,33 @@ impl SUnit {
             None => s,
         }
     }
+}
+
+/// cos(πq/2) for q in [0, 1] by its Taylor series in x = πq/2 to x²⁰ (error below 4e-15), a
+/// few times faster than the library cosine in the pair loop.
+#[inline(always)]
+pub fn cos_half_pi(q: f64) -> f64 {
+    let x = 0.5 * PI * q;
+    let y = x * x;
+    // 1 − y/2! + y²/4! − … + y¹⁰/20!, in Horner form
+    const C: [f64; 11] = {
+        let mut c = [0.0; 11];
+        let mut k = 0;
+        let mut f = 1.0;
+        while k < 11 {
+            c[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
+            f *= ((2 * k + 1) * (2 * k + 2)) as f64;
+            k += 1;
+        }
+        c
+    };
+    let mut s = C[10];
+    let mut k = 10;
+    while k > 0 {
+        k -= 1;
+        s = s * y + C[k];
+    }
+    s
 }
 
 /// Fᵢⱼ/s as a vector from the pair's separation `rij = rᵢ − rⱼ` and distance `r`:
@@ -123,6 +152,15 @@ mod tests {
         let far = [5e-4, 0.0, 0.0];
         assert_eq!(unit_force(Profile::Thesis, &far, 5e-4, inv_h), [0.0; 3]);
         assert_eq!(unit_force(Profile::Thesis, &[0.0; 3], 0.0, inv_h), [0.0; 3]);
+    }
+
+    #[test]
+    fn fast_cosine_matches_the_library() {
+        for i in 0..=10_000 {
+            let q = i as f64 / 10_000.0;
+            assert!((cos_half_pi(q) - (0.5 * PI * q).cos()).abs() < 4e-15, "q={q}");
+            assert!((Profile::Tartakovsky.f(q) + (1.5 * PI * q).cos()).abs() < 2e-14, "q={q}");
+        }
     }
 
     #[test]

@@ -38,6 +38,10 @@ pub struct Params<const D: usize> {
     pub wet_rule: WetRule,
     /// wet radius of the distance rule (m)
     pub wet_radius: f64,
+    /// clamp wall pressures at zero (see `WallConfig::clamp_negative_pressure`)
+    pub wall_pressure_floor: bool,
+    /// Verlet skin as a fraction of h (0 = search every step)
+    pub skin: f64,
     /// fixed time step, or the upper bound of the adaptive one (s)
     pub dt: f64,
     pub adaptive_dt: bool,
@@ -134,11 +138,18 @@ pub struct Simulation<const D: usize> {
     pub wall: Wall<D>,
     fluid_grid: CellGrid<D>,
     wall_grid: CellGrid<D>,
+    /// Verlet candidates within h + skin, and this step's pairs within h
+    ff_cand: PairList,
+    fw_cand: PairList,
     ff: PairList,
     fw: PairList,
+    /// positions at the last candidate build
+    pos_at_build: Vec<Vector<D>>,
+    rebuilds: u64,
+    /// P/ρ² of each fluid particle (m⁵/(kg s²))
+    p_rho2: Vec<f64>,
     /// wall particles within h of a fluid particle this step (sorted)
     active_wall: Vec<u32>,
-    active_rho: Vec<f64>,
     t: f64,
     step: u64,
     dt: f64,
@@ -161,7 +172,7 @@ impl<const D: usize> Simulation<D> {
             adhesion: !wall_pos.is_empty() && (params.k_fw != 0.0 || params.k_fn != 0.0),
         };
         let mut wall = Wall::new(wall_pos);
-        let wall_grid = CellGrid::build(&wall.pos, h);
+        let wall_grid = CellGrid::build(&wall.pos, h * (1.0 + params.skin));
         // The wall's own density contribution (self included) never changes: computed once.
         let rho_wall: Vec<f64> = wall
             .pos
@@ -181,10 +192,14 @@ impl<const D: usize> Simulation<D> {
             wall,
             fluid_grid: CellGrid::default(),
             wall_grid,
+            ff_cand: PairList::default(),
+            fw_cand: PairList::default(),
             ff: PairList::default(),
             fw: PairList::default(),
+            pos_at_build: Vec::new(),
+            rebuilds: 0,
+            p_rho2: Vec::new(),
             active_wall: Vec::new(),
-            active_rho: Vec::new(),
             plan,
             params,
             t: 0.0,
@@ -344,10 +359,19 @@ impl<const D: usize> Simulation<D> {
     /// a(t) from r(t) and v(t).
     fn accelerations(&mut self) {
         let h = self.params.kernel.h();
-        self.fluid_grid.rebuild(&self.fluid.pos, h);
-        self.ff.rebuild(&self.fluid.pos, &self.fluid_grid, h, true);
+        if self.needs_rebuild() {
+            let hs = h * (1.0 + self.params.skin);
+            self.fluid_grid.rebuild(&self.fluid.pos, hs);
+            self.ff_cand.rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
+            if self.plan.wall {
+                self.fw_cand.rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
+            }
+            self.pos_at_build.clone_from(&self.fluid.pos);
+            self.rebuilds += 1;
+        }
+        self.ff.filter_from(&self.ff_cand, &self.fluid.pos, &self.fluid.pos, h);
         if self.plan.wall {
-            self.fw.rebuild(&self.fluid.pos, &self.wall_grid, h, false);
+            self.fw.filter_from(&self.fw_cand, &self.fluid.pos, &self.wall.pos, h);
             self.update_wet();
         }
         self.density();
@@ -360,6 +384,8 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(self.fluid.rho.par_iter())
             .for_each(|(p, &rho)| *p = eos.pressure(rho));
+        self.p_rho2.clear();
+        self.p_rho2.extend(self.fluid.p.iter().zip(&self.fluid.rho).map(|(p, r)| p / (r * r)));
         match (self.plan.viscosity, self.plan.cohesion) {
             (true, true) => self.forces::<true, true>(),
             (true, false) => self.forces::<true, false>(),
@@ -377,6 +403,21 @@ impl<const D: usize> Simulation<D> {
             let g = self.params.gravity;
             self.fluid.acc.par_iter_mut().for_each(|a| axpy(a, 1.0, &g));
         }
+    }
+
+    /// Whether some particle moved more than skin/2 since the candidate lists were built.
+    fn needs_rebuild(&self) -> bool {
+        if self.pos_at_build.len() != self.fluid.len() || self.params.skin <= 0.0 {
+            return true;
+        }
+        let half = 0.5 * self.params.skin * self.params.kernel.h();
+        let lim2 = half * half;
+        self.fluid.pos.iter().zip(&self.pos_at_build).any(|(p, q)| norm2(&sub(p, q)) > lim2)
+    }
+
+    /// How many times the candidate lists were built.
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.rebuilds
     }
 
     fn update_wet(&mut self) {
@@ -432,7 +473,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Density and pressure of the wall particles within h of fluid: their fixed wall part
-    /// plus the fluid's.
+    /// plus the fluid's, scattered from the fluid–wall pairs in a fixed order.
     fn wall_density(&mut self) {
         self.active_wall.clear();
         for chunk in &self.fw.chunks {
@@ -441,22 +482,18 @@ impl<const D: usize> Simulation<D> {
         self.active_wall.sort_unstable();
         self.active_wall.dedup();
         let k = self.params.kernel;
-        let h = k.h();
         let mf = self.params.m_fluid;
-        let grid = &self.fluid_grid;
-        let wall = &self.wall;
-        self.active_rho.clear();
-        self.active_wall
-            .par_iter()
-            .map(|&j| {
-                let mut s = 0.0;
-                grid.for_each_within(&wall.pos[j as usize], h, |_, r| s += k.w(r));
-                wall.rho_wall[j as usize] + mf * s
-            })
-            .collect_into_vec(&mut self.active_rho);
-        for (&j, &rho) in self.active_wall.iter().zip(&self.active_rho) {
-            self.wall.rho[j as usize] = rho;
-            self.wall.p[j as usize] = self.params.eos.pressure(rho);
+        for &j in &self.active_wall {
+            self.wall.rho[j as usize] = self.wall.rho_wall[j as usize];
+        }
+        for chunk in &self.fw.chunks {
+            for (&j, &r) in chunk.j.iter().zip(&chunk.r) {
+                self.wall.rho[j as usize] += mf * k.w(r);
+            }
+        }
+        for &j in &self.active_wall {
+            let p = self.params.eos.pressure(self.wall.rho[j as usize]);
+            self.wall.p[j as usize] = if self.params.wall_pressure_floor { p.max(0.0) } else { p };
         }
     }
 
@@ -468,12 +505,7 @@ impl<const D: usize> Simulation<D> {
         let inv_h = 1.0 / k.h();
         let visc = prm.visc;
         let (m, k_ff, profile) = (prm.m_fluid, prm.k_ff, prm.profile);
-        let (pos, vel, rho, p) = (
-            &self.fluid.pos,
-            &self.fluid.vel,
-            &self.fluid.rho,
-            &self.fluid.p,
-        );
+        let (pos, vel, rho, p_rho2) = (&self.fluid.pos, &self.fluid.vel, &self.fluid.rho, &self.p_rho2);
         self.fluid
             .acc
             .par_chunks_mut(CHUNK)
@@ -483,7 +515,7 @@ impl<const D: usize> Simulation<D> {
                 for (kk, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + kk;
                     let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
-                    let pterm_i = p[i] / (rhoi * rhoi);
+                    let pterm_i = p_rho2[i];
                     let mut sum = [0.0; D];
                     let (js, rs) = ff.of(kk);
                     for (&j, &r) in js.iter().zip(rs) {
@@ -492,11 +524,10 @@ impl<const D: usize> Simulation<D> {
                             continue;
                         }
                         let rij = sub(pi, &pos[j]);
-                        let rhoj = rho[j];
-                        let mut coef = pterm_i + p[j] / (rhoj * rhoj);
+                        let mut coef = pterm_i + p_rho2[j];
                         if VISC {
                             let vr = dot(&sub(vi, &vel[j]), &rij);
-                            coef += visc.pi(vr, r * r, rhoi, rhoj);
+                            coef += visc.pi(vr, r * r, rhoi, rho[j]);
                         }
                         let mut s = -m * coef * k.grad_factor(r);
                         if COHESION {
@@ -518,12 +549,7 @@ impl<const D: usize> Simulation<D> {
         let visc = prm.visc;
         let (mw, k_fw, k_fn, profile) = (prm.m_wall, prm.k_fw, prm.k_fn, prm.profile);
         let adhesion = self.plan.adhesion;
-        let (pos, vel, rho, p) = (
-            &self.fluid.pos,
-            &self.fluid.vel,
-            &self.fluid.rho,
-            &self.fluid.p,
-        );
+        let (pos, vel, rho, p_rho2) = (&self.fluid.pos, &self.fluid.vel, &self.fluid.rho, &self.p_rho2);
         let wall = &self.wall;
         self.fluid
             .acc
@@ -534,7 +560,7 @@ impl<const D: usize> Simulation<D> {
                 for (kk, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + kk;
                     let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
-                    let pterm_i = p[i] / (rhoi * rhoi);
+                    let pterm_i = p_rho2[i];
                     let (js, rs) = fw.of(kk);
                     for (&j, &r) in js.iter().zip(rs) {
                         let j = j as usize;
