@@ -35,7 +35,7 @@ struct SimulateArgs {
     #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
     dim: Option<u8>,
     /// droplet mass in mg
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
     /// TOML configuration (a written config.toml works)
     #[arg(long)]

@@ -284,7 +284,10 @@ impl Config {
         }
         non_negative("sph.alpha_visc", self.sph.alpha_visc)?;
         if !(0.0..=1.0).contains(&self.sph.skin) {
-            return Err(invalid(format!("sph.skin must be in [0, 1] (got {})", self.sph.skin)));
+            return Err(invalid(format!(
+                "sph.skin must be in [0, 1] (got {})",
+                self.sph.skin
+            )));
         }
         non_negative("sph.beta_visc", self.sph.beta_visc)?;
         let dx = self.dx();

@@ -154,6 +154,26 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
     }
 }
 
+/// What a built scene leaves besides the simulation.
+#[derive(Clone, Debug)]
+pub struct SceneInfo<const D: usize> {
+    pub dx: f64,
+    pub sides: [usize; D],
+}
+
+/// Build the scene of a validated configuration and the simulation at t = 0, at rest.
+pub fn setup<const D: usize>(cfg: &Config) -> Result<(Simulation<D>, SceneInfo<D>), RunError> {
+    let sc = scene::build::<D>(cfg)?;
+    let prm = params(cfg, &sc);
+    let info = SceneInfo {
+        dx: sc.dx,
+        sides: sc.sides,
+    };
+    let vel0 = vec![[0.0; D]; sc.fluid.len()];
+    let sim = Simulation::new(prm, sc.fluid, vel0, sc.wall).map_err(RunError::UnstableStart)?;
+    Ok((sim, info))
+}
+
 /// Diagnostics of the current state.
 pub fn sample<const D: usize>(sim: &Simulation<D>, dx: f64) -> Sample {
     let f = &sim.fluid;
@@ -201,20 +221,14 @@ pub fn simulate<const D: usize>(
     opts: &RunOptions,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<RunResult<D>, RunError> {
-    let sc = scene::build::<D>(cfg)?;
-    let prm = params(cfg, &sc);
-    let n_fluid = sc.fluid.len();
-    let n_wall = sc.wall.len();
-    let t_end = cfg.run.t_end;
     let started = Instant::now();
-    let vel0 = vec![[0.0; D]; n_fluid];
+    let (mut sim, sc) = setup::<D>(cfg)?;
+    let n_fluid = sim.fluid.len();
+    let n_wall = sim.wall.len();
+    let t_end = cfg.run.t_end;
     let mut warnings = Vec::new();
     let h = cfg.sph.h;
     let dt_sound = integrate::dt_sound(h, cfg.fluid.c, cfg.sph.cfl_sound);
-    let mut sim = match Simulation::new(prm, sc.fluid, vel0, sc.wall) {
-        Ok(s) => s,
-        Err(e) => return Err(RunError::UnstableStart(e)),
-    };
     let dt_force = integrate::dt_force(h, sim.max_acceleration(), cfg.sph.cfl_force);
     if !cfg.sph.adaptive_dt {
         if cfg.sph.dt > dt_sound {
@@ -254,8 +268,8 @@ pub fn simulate<const D: usize>(
     if opts.vtk_every > 0 {
         write_vtk(&sim, 0)?;
     }
-    // a time epsilon so that t_end = k·Δt is reached despite round-off
-    let eps = 1e-9 * cfg.sph.dt;
+    // a time epsilon so that t_end = k·Δt ends after k steps despite round-off
+    let eps = 1e-6 * cfg.sph.dt;
     loop {
         if let Some(ms) = opts.max_steps {
             if sim.steps() >= ms {

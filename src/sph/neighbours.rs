@@ -243,9 +243,16 @@ impl PairList {
 
     /// Keep, from the candidate lists `cand` (built with a larger radius), the pairs now closer
     /// than `h`, with their current distances. Same chunks, same order: deterministic.
-    pub fn filter_from<const D: usize>(&mut self, cand: &PairList, qpos: &[Vector<D>], ppos: &[Vector<D>], h: f64) {
+    pub fn filter_from<const D: usize>(
+        &mut self,
+        cand: &PairList,
+        qpos: &[Vector<D>],
+        ppos: &[Vector<D>],
+        h: f64,
+    ) {
         let h2 = h * h;
-        self.chunks.resize_with(cand.chunks.len(), PairChunk::default);
+        self.chunks
+            .resize_with(cand.chunks.len(), PairChunk::default);
         self.chunks
             .par_iter_mut()
             .zip(cand.chunks.par_iter())

@@ -158,8 +158,14 @@ mod tests {
     fn fast_cosine_matches_the_library() {
         for i in 0..=10_000 {
             let q = i as f64 / 10_000.0;
-            assert!((cos_half_pi(q) - (0.5 * PI * q).cos()).abs() < 4e-15, "q={q}");
-            assert!((Profile::Tartakovsky.f(q) + (1.5 * PI * q).cos()).abs() < 2e-14, "q={q}");
+            assert!(
+                (cos_half_pi(q) - (0.5 * PI * q).cos()).abs() < 4e-15,
+                "q={q}"
+            );
+            assert!(
+                (Profile::Tartakovsky.f(q) + (1.5 * PI * q).cos()).abs() < 2e-14,
+                "q={q}"
+            );
         }
     }
 

@@ -287,8 +287,13 @@ impl<const D: usize> Simulation<D> {
             kick,
             self.dt,
         );
-        self.t += self.dt;
         self.step += 1;
+        // a fixed step keeps t = nΔt exact instead of accumulating round-off
+        self.t = if self.params.adaptive_dt {
+            self.t + self.dt
+        } else {
+            self.step as f64 * self.dt
+        };
         if let Some(end) = self.params.limits.wall_end
             && self.fluid.pos.iter().any(|p| p[D - 1] < end)
         {
@@ -362,16 +367,20 @@ impl<const D: usize> Simulation<D> {
         if self.needs_rebuild() {
             let hs = h * (1.0 + self.params.skin);
             self.fluid_grid.rebuild(&self.fluid.pos, hs);
-            self.ff_cand.rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
+            self.ff_cand
+                .rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
             if self.plan.wall {
-                self.fw_cand.rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
+                self.fw_cand
+                    .rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
             }
             self.pos_at_build.clone_from(&self.fluid.pos);
             self.rebuilds += 1;
         }
-        self.ff.filter_from(&self.ff_cand, &self.fluid.pos, &self.fluid.pos, h);
+        self.ff
+            .filter_from(&self.ff_cand, &self.fluid.pos, &self.fluid.pos, h);
         if self.plan.wall {
-            self.fw.filter_from(&self.fw_cand, &self.fluid.pos, &self.wall.pos, h);
+            self.fw
+                .filter_from(&self.fw_cand, &self.fluid.pos, &self.wall.pos, h);
             self.update_wet();
         }
         self.density();
@@ -385,7 +394,13 @@ impl<const D: usize> Simulation<D> {
             .zip(self.fluid.rho.par_iter())
             .for_each(|(p, &rho)| *p = eos.pressure(rho));
         self.p_rho2.clear();
-        self.p_rho2.extend(self.fluid.p.iter().zip(&self.fluid.rho).map(|(p, r)| p / (r * r)));
+        self.p_rho2.extend(
+            self.fluid
+                .p
+                .iter()
+                .zip(&self.fluid.rho)
+                .map(|(p, r)| p / (r * r)),
+        );
         match (self.plan.viscosity, self.plan.cohesion) {
             (true, true) => self.forces::<true, true>(),
             (true, false) => self.forces::<true, false>(),
@@ -412,7 +427,11 @@ impl<const D: usize> Simulation<D> {
         }
         let half = 0.5 * self.params.skin * self.params.kernel.h();
         let lim2 = half * half;
-        self.fluid.pos.iter().zip(&self.pos_at_build).any(|(p, q)| norm2(&sub(p, q)) > lim2)
+        self.fluid
+            .pos
+            .iter()
+            .zip(&self.pos_at_build)
+            .any(|(p, q)| norm2(&sub(p, q)) > lim2)
     }
 
     /// How many times the candidate lists were built.
@@ -493,7 +512,11 @@ impl<const D: usize> Simulation<D> {
         }
         for &j in &self.active_wall {
             let p = self.params.eos.pressure(self.wall.rho[j as usize]);
-            self.wall.p[j as usize] = if self.params.wall_pressure_floor { p.max(0.0) } else { p };
+            self.wall.p[j as usize] = if self.params.wall_pressure_floor {
+                p.max(0.0)
+            } else {
+                p
+            };
         }
     }
 
@@ -505,7 +528,12 @@ impl<const D: usize> Simulation<D> {
         let inv_h = 1.0 / k.h();
         let visc = prm.visc;
         let (m, k_ff, profile) = (prm.m_fluid, prm.k_ff, prm.profile);
-        let (pos, vel, rho, p_rho2) = (&self.fluid.pos, &self.fluid.vel, &self.fluid.rho, &self.p_rho2);
+        let (pos, vel, rho, p_rho2) = (
+            &self.fluid.pos,
+            &self.fluid.vel,
+            &self.fluid.rho,
+            &self.p_rho2,
+        );
         self.fluid
             .acc
             .par_chunks_mut(CHUNK)
@@ -549,7 +577,12 @@ impl<const D: usize> Simulation<D> {
         let visc = prm.visc;
         let (mw, k_fw, k_fn, profile) = (prm.m_wall, prm.k_fw, prm.k_fn, prm.profile);
         let adhesion = self.plan.adhesion;
-        let (pos, vel, rho, p_rho2) = (&self.fluid.pos, &self.fluid.vel, &self.fluid.rho, &self.p_rho2);
+        let (pos, vel, rho, p_rho2) = (
+            &self.fluid.pos,
+            &self.fluid.vel,
+            &self.fluid.rho,
+            &self.p_rho2,
+        );
         let wall = &self.wall;
         self.fluid
             .acc

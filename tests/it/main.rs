@@ -1,0 +1,5 @@
+//! Integration tests: one binary, a module per concern. Scenes are small (coarse 2D, short
+//! times) and the test profile is optimised, so the whole suite takes seconds.
+
+mod cli;
+mod solver;

@@ -1,0 +1,229 @@
+use dropcal::config::Config;
+use dropcal::run::{self, RunOptions, StopReason};
+use dropcal::sph::sim::Cause;
+
+fn cfg(dim: usize, sets: &[&str]) -> Config {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Config::resolve(Some(dim), None, &sets).unwrap()
+}
+
+fn quiet(_: &run::Progress) {}
+
+#[test]
+fn interior_lattice_particles_read_exactly_rho0() {
+    // The thesis's particle masses make a full kernel sum on the Δx = h/2 lattice equal ρ₀.
+    for dim in [2, 3] {
+        let c = cfg(
+            dim,
+            &[
+                "scene.jitter=0.0",
+                "wall.enabled=false",
+                "scene.mass_mg=30.0",
+            ],
+        );
+        let (interior, worst) = match dim {
+            2 => {
+                let (sim, info) = run::setup::<2>(&c).unwrap();
+                interior_error(&sim.fluid.pos, &sim.fluid.rho, info.dx, c.sph.h)
+            }
+            _ => {
+                let (sim, info) = run::setup::<3>(&c).unwrap();
+                interior_error(&sim.fluid.pos, &sim.fluid.rho, info.dx, c.sph.h)
+            }
+        };
+        assert!(interior > 10, "{dim}D: only {interior} interior particles");
+        assert!(worst < 1e-6, "{dim}D: interior |ρ/ρ0 − 1| = {worst}");
+    }
+}
+
+/// (count, max |ρ/ρ₀ − 1|) over particles at least h inside the block.
+fn interior_error<const D: usize>(pos: &[[f64; D]], rho: &[f64], dx: f64, h: f64) -> (usize, f64) {
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
+    for p in pos {
+        for d in 0..D {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let _ = dx;
+    let mut n = 0;
+    let mut worst: f64 = 0.0;
+    for (p, r) in pos.iter().zip(rho) {
+        if (0..D).all(|d| p[d] - lo[d] >= h - 1e-12 && hi[d] - p[d] >= h - 1e-12) {
+            n += 1;
+            worst = worst.max((r / 1000.0 - 1.0).abs());
+        }
+    }
+    (n, worst)
+}
+
+#[test]
+fn internal_forces_conserve_momentum_without_wall_and_gravity() {
+    let c = cfg(
+        2,
+        &[
+            "wall.enabled=false",
+            "run.t_gravity=10.0",
+            "sph.alpha_visc=0.5",
+            "sph.beta_visc=0.5",
+        ],
+    );
+    let (mut sim, _) = run::setup::<2>(&c).unwrap();
+    let mut scale: f64 = 0.0;
+    for _ in 0..300 {
+        sim.step().unwrap();
+        let mut p = [0.0; 2];
+        for v in &sim.fluid.vel_half {
+            for d in 0..2 {
+                p[d] += v[d];
+                scale = scale.max(v[d].abs());
+            }
+        }
+        // Σ m a = 0 to round-off: the momentum of the half-step velocities stays at zero
+        for d in 0..2 {
+            assert!(
+                p[d].abs() < 1e-11 * scale * sim.fluid.len() as f64,
+                "axis {d}: Σv = {}",
+                p[d]
+            );
+        }
+    }
+    assert!(scale > 1e-4, "the block should move (max |v| = {scale})");
+}
+
+fn final_positions(threads: usize) -> Vec<[f64; 2]> {
+    let c = cfg(2, &["scene.mass_mg=10.0"]);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let opts = RunOptions {
+            max_steps: Some(400),
+            ..Default::default()
+        };
+        let r = run::simulate::<2>(&c, &opts, &mut quiet).unwrap();
+        r.sim.fluid.pos.clone()
+    })
+}
+
+#[test]
+fn results_do_not_depend_on_thread_count_or_repetition() {
+    let a = final_positions(1);
+    let b = final_positions(2);
+    let c = final_positions(2);
+    assert_eq!(a, b, "1 vs 2 threads");
+    assert_eq!(b, c, "two runs");
+}
+
+#[test]
+fn a_time_step_far_beyond_cfl_is_reported_unstable() {
+    let c = cfg(2, &["sph.dt=1e-4", "run.t_end=0.01"]);
+    let r = run::simulate::<2>(&c, &RunOptions::default(), &mut quiet).unwrap();
+    let s = &r.summary;
+    assert!(!s.stable);
+    assert_eq!(s.stop_reason, StopReason::Unstable);
+    let inst = s.instability.as_ref().unwrap();
+    assert!(inst.step < 100, "blew up at step {}", inst.step);
+    assert!(!s.warnings.is_empty(), "the CFL warning is missing");
+    // nothing non-finite is handed back as a result
+    assert!(
+        r.samples
+            .iter()
+            .all(|x| x.com.iter().all(|v| v.is_finite()))
+    );
+}
+
+#[test]
+fn thesis_3d_strengths_read_as_si_forces_blow_up_at_once() {
+    // Finding (a): s_ff = 0.0375 N on a 7.65e-9 kg particle is 4.9e6 m/s² per pair.
+    let c = cfg(3, &["surface.s_unit=\"si\"", "run.t_end=0.001"]);
+    let r = run::simulate::<3>(&c, &RunOptions::default(), &mut quiet).unwrap();
+    let inst = r.summary.instability.expect("SI reading must be unstable");
+    assert!(inst.step <= 5, "step {}", inst.step);
+    assert!(matches!(
+        inst.cause,
+        Cause::Compression { .. } | Cause::CrossedWall | Cause::NonFinite
+    ));
+}
+
+#[test]
+fn the_thesis_cell_rule_wets_more_wall_than_the_distance_rule() {
+    let base = ["run.t_end=0.002"];
+    let mut cell = base.to_vec();
+    cell.push("wall.wet_rule=\"cell\"");
+    let rd = run::simulate::<2>(&cfg(2, &base), &RunOptions::default(), &mut quiet).unwrap();
+    let rc = run::simulate::<2>(&cfg(2, &cell), &RunOptions::default(), &mut quiet).unwrap();
+    let wet = |r: &run::RunResult<2>| r.sim.wall.wet.iter().filter(|&&w| w).count();
+    let (nd, nc) = (wet(&rd), wet(&rc));
+    // the block touches the wall along its 22-particle side; the cell rule wets ahead of it
+    assert!(nd >= 20 && nd < 40, "distance rule wetted {nd}");
+    assert!(nc > nd + 10, "cell rule wetted {nc}, distance rule {nd}");
+}
+
+#[test]
+fn gravity_acts_only_after_t_gravity() {
+    let c = cfg(
+        2,
+        &[
+            "wall.enabled=false",
+            "run.t_gravity=0.001",
+            "run.t_end=0.002",
+            "sph.alpha_visc=0.0",
+        ],
+    );
+    let (mut sim, _) = run::setup::<2>(&c).unwrap();
+    let mut vz_at_switch = None;
+    while sim.time() < 0.002 {
+        sim.step().unwrap();
+        let vz: f64 = sim.fluid.vel_half.iter().map(|v| v[1]).sum::<f64>() / sim.fluid.len() as f64;
+        if sim.time() < 0.001 - 1e-12 {
+            assert!(vz.abs() < 1e-12, "falling before gravity: {vz}");
+        } else if vz_at_switch.is_none() {
+            vz_at_switch = Some(sim.time());
+        }
+    }
+    let vz: f64 = sim.fluid.vel_half.iter().map(|v| v[1]).sum::<f64>() / sim.fluid.len() as f64;
+    // free fall for about 1 ms after the switch
+    assert!((vz + 9.8 * 0.001).abs() < 9.8 * 2e-6 * 2.0, "v = {vz}");
+}
+
+#[test]
+fn outputs_are_written_with_the_resolved_config() {
+    let dir = std::env::temp_dir().join(format!("dropcal-it-out-{}", std::process::id()));
+    let c = cfg(2, &["run.t_end=0.001", "sph.alpha_visc=0.25"]);
+    let r = run::simulate::<2>(&c, &RunOptions::default(), &mut quiet).unwrap();
+    run::write_outputs(&dir, &r).unwrap();
+    for f in [
+        "config.toml",
+        "summary.json",
+        "timeseries.csv",
+        "particles_final.csv",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
+    }
+    let back = Config::resolve(None, Some(&dir.join("config.toml")), &[]).unwrap();
+    assert_eq!(back, c);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "dim",
+        "mass_mg",
+        "n_fluid",
+        "n_wall",
+        "steps",
+        "t_end_s",
+        "wall_time_s",
+        "steps_per_s",
+        "stable",
+        "instability",
+    ] {
+        assert!(summary.get(k).is_some(), "summary lacks {k}");
+    }
+    assert_eq!(summary["steps"], 1000);
+    let csv = std::fs::read_to_string(dir.join("particles_final.csv")).unwrap();
+    assert!(csv.starts_with("x,y,"));
+    assert!(csv.contains(",fluid,") && csv.contains(",wall,"));
+    std::fs::remove_dir_all(&dir).ok();
+}
