@@ -323,7 +323,8 @@ pub fn simulate<const D: usize>(
         version: crate::VERSION.to_string(),
         dim: D,
         mass_mg: cfg.scene.mass_mg,
-        particle_mass_total_mg: (D == 3).then(|| n_fluid as f64 * cfg.scene.particle_mass_kg * 1e6),
+        particle_mass_total_mg: (D == 3)
+            .then_some(n_fluid as f64 * cfg.scene.particle_mass_kg * 1e6),
         n_fluid,
         n_wall,
         n_wall_active: sim.active_wall_count(),

@@ -58,7 +58,7 @@ pub fn block_sides<const D: usize>(n: usize) -> [usize; D] {
     };
     for a in lo..=hi {
         if D == 2 {
-            if n % a == 0 {
+            if n.is_multiple_of(a) {
                 let mut s = [0; D];
                 s[0] = a;
                 s[D - 1] = n / a;
@@ -66,7 +66,7 @@ pub fn block_sides<const D: usize>(n: usize) -> [usize; D] {
             }
         } else {
             for b in a..=hi {
-                if n % (a * b) == 0 && n / (a * b) >= b {
+                if n.is_multiple_of(a * b) && n / (a * b) >= b {
                     let mut s = [0; D];
                     s[0] = a;
                     s[1] = b;

@@ -1,0 +1,51 @@
+//! One solver step of the droplet scenes, serial and on two threads.
+//! Throughput is reported in fluid particles per second (fluid-particle-steps/s); divide by
+//! the particle count for steps/s.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use dropcal::config::Config;
+use dropcal::run;
+
+fn scene_config(dim: usize, mass: f64) -> Config {
+    let sets = vec![format!("scene.mass_mg={mass:?}")];
+    Config::resolve(Some(dim), None, &sets).expect("valid bench config")
+}
+
+fn bench_dim<const D: usize>(c: &mut Criterion, mass: f64) {
+    let cfg = scene_config(D, mass);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (mut sim, _) = pool
+            .install(|| run::setup::<D>(&cfg))
+            .expect("scene builds");
+        // start from a state in motion, not the lattice
+        pool.install(|| {
+            for _ in 0..200 {
+                sim.step().expect("stable warm-up");
+            }
+        });
+        let mut g = c.benchmark_group(format!("step_{D}d_{mass}mg"));
+        g.throughput(Throughput::Elements(sim.fluid.len() as u64));
+        g.bench_function(format!("{threads}_threads"), |b| {
+            b.iter(|| pool.install(|| sim.step().expect("stable step")))
+        });
+        g.finish();
+    }
+}
+
+fn steps(c: &mut Criterion) {
+    bench_dim::<2>(c, 10.0);
+    bench_dim::<3>(c, 10.0);
+    bench_dim::<2>(c, 30.0);
+    bench_dim::<3>(c, 30.0);
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    targets = steps
+}
+criterion_main!(benches);
