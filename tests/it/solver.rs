@@ -81,11 +81,10 @@ fn internal_forces_conserve_momentum_without_wall_and_gravity() {
             }
         }
         // Σ m a = 0 to round-off: the momentum of the half-step velocities stays at zero
-        for d in 0..2 {
+        for (d, pd) in p.iter().enumerate() {
             assert!(
-                p[d].abs() < 1e-11 * scale * sim.fluid.len() as f64,
-                "axis {d}: Σv = {}",
-                p[d]
+                pd.abs() < 1e-11 * scale * sim.fluid.len() as f64,
+                "axis {d}: Σv = {pd}"
             );
         }
     }
@@ -158,7 +157,7 @@ fn the_thesis_cell_rule_wets_more_wall_than_the_distance_rule() {
     let wet = |r: &run::RunResult<2>| r.sim.wall.wet.iter().filter(|&&w| w).count();
     let (nd, nc) = (wet(&rd), wet(&rc));
     // the block touches the wall along its 22-particle side; the cell rule wets ahead of it
-    assert!(nd >= 20 && nd < 40, "distance rule wetted {nd}");
+    assert!((20..40).contains(&nd), "distance rule wetted {nd}");
     assert!(nc > nd + 10, "cell rule wetted {nc}, distance rule {nd}");
 }
 
