@@ -1,6 +1,7 @@
 //! Subcommands and their arguments; all printing happens here.
 
 use clap::{Parser, Subcommand};
+use dropcal::angles::{self, MeasureOptions};
 use dropcal::config::Config;
 use dropcal::run::{self, Progress, RunError, RunOptions, StopReason};
 use std::io::IsTerminal;
@@ -27,6 +28,23 @@ struct Cli {
 enum Command {
     /// Simulate one droplet on the wall and write its results.
     Simulate(SimulateArgs),
+    /// Read the receding and advancing contact angles of a particle file.
+    Measure(MeasureArgs),
+}
+
+#[derive(clap::Args)]
+struct MeasureArgs {
+    /// particle CSV with a header x,y (2D) or x,y,z (3D); rows of kind `wall` are skipped
+    file: PathBuf,
+    /// the wall's liquid-side plane x = M (m)
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    wall_x: f64,
+    /// 3D side-view slab width, in particle spacings
+    #[arg(long, default_value_t = 1.5)]
+    slab_width: f64,
+    /// print one JSON object instead of text
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -64,7 +82,75 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Simulate(a) => simulate(a),
+        Command::Measure(a) => measure(a),
     }
+}
+
+fn measure(a: MeasureArgs) -> ExitCode {
+    if !(a.slab_width.is_finite() && a.slab_width > 0.0) {
+        return input_error(format!(
+            "--slab-width must be positive (got {})",
+            a.slab_width
+        ));
+    }
+    let (dim, pts) = match dropcal::output::read_fluid_positions(&a.file) {
+        Ok(r) => r,
+        Err(e) => return input_error(e),
+    };
+    let opts = MeasureOptions {
+        wall_x: a.wall_x,
+        slab_width: a.slab_width,
+        ..Default::default()
+    };
+    let res = if dim == 2 {
+        let p: Vec<[f64; 2]> = pts.iter().map(|v| [v[0], v[1]]).collect();
+        angles::measure::<2>(&p, &opts)
+    } else {
+        let p: Vec<[f64; 3]> = pts.iter().map(|v| [v[0], v[1], v[2]]).collect();
+        angles::measure::<3>(&p, &opts)
+    };
+    let r = match res {
+        Ok(r) => r,
+        Err(e) => return input_error(format!("{}: {e}", a.file.display())),
+    };
+    if a.json {
+        let j = serde_json::json!({
+            "dim": dim,
+            "n_particles": pts.len(),
+            "receding_deg": r.receding.deg,
+            "receding_err_deg": r.receding.err_deg,
+            "advancing_deg": r.advancing.deg,
+            "advancing_err_deg": r.advancing.err_deg,
+            "receding_contact_m": r.receding.contact_m,
+            "advancing_contact_m": r.advancing.contact_m,
+            "contact_length_m": r.contact_length_m,
+            "spacing_m": r.spacing_m,
+            "n_profile": r.n_profile,
+        });
+        println!("{j}");
+    } else {
+        let up = if dim == 2 { "y" } else { "z" };
+        println!(
+            "receding  θR = {:6.2}° ± {:.2}°  at {up} = {:.4} mm",
+            r.receding.deg,
+            r.receding.err_deg,
+            r.receding.contact_m[1] * 1e3
+        );
+        println!(
+            "advancing θA = {:6.2}° ± {:.2}°  at {up} = {:.4} mm",
+            r.advancing.deg,
+            r.advancing.err_deg,
+            r.advancing.contact_m[1] * 1e3
+        );
+        println!(
+            "contact length {:.4} mm = {:.1} particle spacings (Δ = {:.4} mm); {} particles in the side view",
+            r.contact_length_m * 1e3,
+            r.contact_length_m / r.spacing_m,
+            r.spacing_m * 1e3,
+            r.n_profile
+        );
+    }
+    ExitCode::SUCCESS
 }
 
 fn input_error(msg: impl std::fmt::Display) -> ExitCode {

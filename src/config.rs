@@ -35,6 +35,7 @@ pub struct Config {
     pub surface: SurfaceConfig,
     pub wall: WallConfig,
     pub run: RunConfig,
+    pub measure: MeasureConfig,
 }
 
 /// The droplet.
@@ -151,6 +152,22 @@ pub struct RunConfig {
     pub domain_margin_m: f64,
 }
 
+/// Reading angles and status (see [`crate::angles`] and [`crate::status`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MeasureConfig {
+    /// 3D side-view slab width, in particle spacings
+    pub slab_width_dx: f64,
+    /// the summary's angles are the mean over this last fraction of the run (0 = the end only)
+    pub angle_window: f64,
+    /// a droplet whose centre of mass slides down faster than this is `moving` (mm/s)
+    pub status_threshold_mm_s: f64,
+    /// the status fit uses this last fraction of the time since gravity came on
+    pub status_window: f64,
+    /// measure the angles at every time-series sample (the thesis's θR-against-time figures)
+    pub angles_in_timeseries: bool,
+}
+
 impl Config {
     /// The thesis's parameters for `dim` (tables 4.1 and 4.5) with this tool's choices for what
     /// the thesis leaves open (jitter, wall extent, wet rule, viscosity, s reading).
@@ -198,7 +215,7 @@ impl Config {
             wall: WallConfig {
                 enabled: true,
                 layers: 3,
-                below_m: if dim == 2 { 0.02 } else { 0.01 },
+                below_m: 0.02,
                 above_m: 2.0 * h,
                 lateral_margin_m: 0.002,
                 wet_rule: WetRule::Distance,
@@ -211,6 +228,13 @@ impl Config {
                 sample_dt: if dim == 2 { 5e-3 } else { 1e-3 },
                 max_compression: 0.2,
                 domain_margin_m: 0.01,
+            },
+            measure: MeasureConfig {
+                slab_width_dx: 1.5,
+                angle_window: 0.1,
+                status_threshold_mm_s: 5.0,
+                status_window: 0.3,
+                angles_in_timeseries: true,
             },
         })
     }
@@ -337,6 +361,20 @@ impl Config {
         positive("run.sample_dt", r.sample_dt)?;
         positive("run.max_compression", r.max_compression)?;
         positive("run.domain_margin_m", r.domain_margin_m)?;
+        let m = &self.measure;
+        positive("measure.slab_width_dx", m.slab_width_dx)?;
+        positive("measure.status_threshold_mm_s", m.status_threshold_mm_s)?;
+        for (n, v) in [
+            ("measure.angle_window", m.angle_window),
+            ("measure.status_window", m.status_window),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(invalid(format!("{n} must be in [0, 1] (got {v})")));
+            }
+        }
+        if m.status_window <= 0.0 {
+            return Err(invalid("measure.status_window must be > 0"));
+        }
         Ok(())
     }
 

@@ -4,11 +4,13 @@
 //!
 //! Data flows one way: CLI → [`run`] → [`scene`], [`sph`] → results. The library never prints.
 
+pub mod angles;
 pub mod config;
 pub mod output;
 pub mod run;
 pub mod scene;
 pub mod sph;
+pub mod status;
 
 /// The code version written into every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

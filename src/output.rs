@@ -109,6 +109,87 @@ pub fn particles_vtu<'a>(dim: usize, rows: impl Iterator<Item = ParticleRow<'a>>
     s.into_bytes()
 }
 
+/// Why a particle file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: malformed header `{header}`: it must start with x,y (2D) or x,y,z (3D)")]
+    Header { path: String, header: String },
+    #[error("{path}, line {line}: {msg}")]
+    Row {
+        path: String,
+        line: u64,
+        msg: String,
+    },
+}
+
+/// Fluid positions from a particle CSV (SPEC format): the dimension comes from the header
+/// (`x,y` is 2D, `x,y,z` is 3D); rows whose `kind` column says `wall` are skipped.
+pub fn read_fluid_positions(path: &Path) -> Result<(usize, Vec<Vec<f64>>), ReadError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ReadError::Io {
+        path: p.clone(),
+        source: e,
+    })?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = rdr
+        .headers()
+        .map_err(|e| ReadError::Header {
+            path: p.clone(),
+            header: e.to_string(),
+        })?
+        .clone();
+    let cols: Vec<&str> = header.iter().collect();
+    let dim = match cols.as_slice() {
+        ["x", "y", "z", ..] => 3,
+        ["x", "y", ..] => 2,
+        _ => {
+            return Err(ReadError::Header {
+                path: p,
+                header: cols.join(","),
+            });
+        }
+    };
+    let kind = cols.iter().position(|c| *c == "kind");
+    let mut out = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| ReadError::Row {
+            path: p.clone(),
+            line: e.position().map_or(0, |q| q.line()),
+            msg: e.to_string(),
+        })?;
+        let line = rec.position().map_or(0, |q| q.line());
+        if kind.and_then(|k| rec.get(k)) == Some("wall") {
+            continue;
+        }
+        let mut v = Vec::with_capacity(dim);
+        for d in 0..dim {
+            let field = rec.get(d).unwrap_or("");
+            let x: f64 = field.parse().map_err(|_| ReadError::Row {
+                path: p.clone(),
+                line,
+                msg: format!("`{field}` in column {} is not a number", cols[d]),
+            })?;
+            if !x.is_finite() {
+                return Err(ReadError::Row {
+                    path: p.clone(),
+                    line,
+                    msg: format!("non-finite {} = {field}", cols[d]),
+                });
+            }
+            v.push(x);
+        }
+        out.push(v);
+    }
+    Ok((dim, out))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

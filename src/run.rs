@@ -2,6 +2,7 @@
 //! files. This is what `simulate` calls, and what calibration, regression, benchmarks, stress
 //! tests and validation will call, so `sph` knows no scene and no files.
 
+use crate::angles::{self, Angles, MeasureError, MeasureOptions};
 use crate::config::{Config, ConfigError};
 use crate::output::{self, ParticleRow};
 use crate::scene;
@@ -11,7 +12,9 @@ use crate::sph::kernel::Quintic;
 use crate::sph::sim::{Instability, Params, Plan, Simulation, StepEvent};
 use crate::sph::vector::norm2;
 use crate::sph::viscosity::Monaghan;
+use crate::status::{self, StatusResult};
 use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -56,6 +59,11 @@ pub struct Sample {
     pub n_wet: usize,
     /// the step size (s)
     pub dt: f64,
+    /// contact angles at this time, when asked for and readable (degrees)
+    pub receding_deg: Option<f64>,
+    pub advancing_deg: Option<f64>,
+    pub receding_err_deg: Option<f64>,
+    pub advancing_err_deg: Option<f64>,
 }
 
 /// Why the run ended.
@@ -108,7 +116,42 @@ pub struct Summary {
     pub advancing_deg: Option<f64>,
     pub receding_err_deg: Option<f64>,
     pub advancing_err_deg: Option<f64>,
+    /// `retent` or `moving`, and the fit behind it
     pub status: Option<String>,
+    pub status_detail: Option<StatusResult>,
+}
+
+/// Mean angles over the samples from `t0` on, each with the error
+/// √(CI₉₅² + mean fit error²): the 95 % confidence half-width of the window mean (Student's t)
+/// combined with the measurement's own uncertainty.
+pub fn window_angles(samples: &[Sample], t0: f64) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+    let pick = |f: fn(&Sample) -> Option<(f64, f64)>| {
+        let v: Vec<(f64, f64)> = samples
+            .iter()
+            .filter(|s| s.t >= t0 - 1e-12)
+            .filter_map(f)
+            .collect();
+        if v.is_empty() {
+            return None;
+        }
+        let n = v.len() as f64;
+        let mean = v.iter().map(|x| x.0).sum::<f64>() / n;
+        let fit = v.iter().map(|x| x.1).sum::<f64>() / n;
+        let ci = if v.len() > 2 {
+            let sd = (v.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let t = StudentsT::new(0.0, 1.0, n - 1.0)
+                .map(|d| d.inverse_cdf(0.975))
+                .unwrap_or(f64::NAN);
+            t * sd / n.sqrt()
+        } else {
+            0.0
+        };
+        Some((mean, (ci * ci + fit * fit).sqrt()))
+    };
+    (
+        pick(|s| s.receding_deg.zip(s.receding_err_deg)),
+        pick(|s| s.advancing_deg.zip(s.advancing_err_deg)),
+    )
 }
 
 /// Everything a run produced.
@@ -174,8 +217,21 @@ pub fn setup<const D: usize>(cfg: &Config) -> Result<(Simulation<D>, SceneInfo<D
     Ok((sim, info))
 }
 
-/// Diagnostics of the current state.
-pub fn sample<const D: usize>(sim: &Simulation<D>, dx: f64) -> Sample {
+/// The contact angles of the current fluid positions.
+pub fn measure_angles<const D: usize>(
+    sim: &Simulation<D>,
+    cfg: &Config,
+) -> Result<Angles, MeasureError> {
+    let opts = MeasureOptions {
+        slab_width: cfg.measure.slab_width_dx,
+        ..Default::default()
+    };
+    angles::measure::<D>(&sim.fluid.pos, &opts)
+}
+
+/// Diagnostics of the current state, with the angles when `with_angles`.
+pub fn sample<const D: usize>(sim: &Simulation<D>, dx: f64, angles: Option<&Config>) -> Sample {
+    let a = angles.and_then(|cfg| measure_angles(sim, cfg).ok());
     let f = &sim.fluid;
     let n = f.len() as f64;
     let m = sim.params.m_fluid;
@@ -211,6 +267,10 @@ pub fn sample<const D: usize>(sim: &Simulation<D>, dx: f64) -> Sample {
         contact_high: hi,
         n_wet: sim.wall.wet.iter().filter(|&&w| w).count(),
         dt: sim.dt(),
+        receding_deg: a.as_ref().map(|a| a.receding.deg),
+        advancing_deg: a.as_ref().map(|a| a.advancing.deg),
+        receding_err_deg: a.as_ref().map(|a| a.receding.err_deg),
+        advancing_err_deg: a.as_ref().map(|a| a.advancing.err_deg),
     }
 }
 
@@ -246,7 +306,10 @@ pub fn simulate<const D: usize>(
             ));
         }
     }
-    let mut samples = vec![sample(&sim, sc.dx)];
+    let t_window = t_end * (1.0 - cfg.measure.angle_window);
+    let angles_at =
+        |t: f64| (cfg.measure.angles_in_timeseries || t >= t_window - 1e-12).then_some(cfg);
+    let mut samples = vec![sample(&sim, sc.dx, angles_at(0.0))];
     let mut next_sample = cfg.run.sample_dt;
     let mut com_at_gravity: Option<Vec<f64>> = if cfg.run.t_gravity <= 0.0 {
         Some(samples[0].com.clone())
@@ -292,10 +355,10 @@ pub fn simulate<const D: usize>(
             }
         }
         if com_at_gravity.is_none() && sim.time() >= cfg.run.t_gravity - eps {
-            com_at_gravity = Some(sample(&sim, sc.dx).com);
+            com_at_gravity = Some(sample(&sim, sc.dx, None).com);
         }
         if sim.time() >= next_sample - eps {
-            samples.push(sample(&sim, sc.dx));
+            samples.push(sample(&sim, sc.dx, angles_at(sim.time())));
             next_sample += cfg.run.sample_dt;
         }
         if opts.vtk_every > 0 && sim.steps() % opts.vtk_every == 0 {
@@ -310,9 +373,40 @@ pub fn simulate<const D: usize>(
             });
         }
     }
-    if samples.last().is_none_or(|s| s.t < sim.time()) {
-        samples.push(sample(&sim, sc.dx));
+    let stable = instability.is_none();
+    let end_angles = if stable { Some(cfg) } else { None };
+    match samples.last_mut() {
+        Some(s) if s.t >= sim.time() => {
+            if s.receding_deg.is_none() && stable {
+                *s = sample(&sim, sc.dx, end_angles);
+            }
+        }
+        _ => samples.push(sample(&sim, sc.dx, end_angles)),
     }
+    let (receding, advancing) = if stable {
+        window_angles(&samples, t_window.min(sim.time()))
+    } else {
+        (None, None)
+    };
+    if stable && receding.is_none() {
+        if let Err(e) = measure_angles(&sim, cfg) {
+            warnings.push(format!("angles not measured at the end: {e}"));
+        }
+    }
+    let up_series: Vec<f64> = samples.iter().map(|s| s.com[D - 1]).collect();
+    let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let status_result = if stable && sim.time() > cfg.run.t_gravity {
+        status::classify(
+            &times,
+            &up_series,
+            cfg.run.t_gravity,
+            cfg.measure.status_window,
+            cfg.measure.status_threshold_mm_s,
+            stop == StopReason::WallEnd,
+        )
+    } else {
+        None
+    };
     let wall_time = started.elapsed().as_secs_f64();
     let last = samples.last().expect("at least one sample");
     let up = D - 1;
@@ -340,17 +434,18 @@ pub fn simulate<const D: usize>(
         dt_limit_sound_s: dt_sound,
         dt_limit_force_s: dt_force,
         warnings,
-        stable: instability.is_none(),
+        stable,
         instability,
         com_at_gravity_m: com_at_gravity,
         com_final_m: last.com.clone(),
         slide_mm,
         final_speed_down_mm_s: -last.vcom[up] * 1e3,
-        receding_deg: None,
-        advancing_deg: None,
-        receding_err_deg: None,
-        advancing_err_deg: None,
-        status: None,
+        receding_deg: receding.map(|a| a.0),
+        advancing_deg: advancing.map(|a| a.0),
+        receding_err_deg: receding.map(|a| a.1),
+        advancing_err_deg: advancing.map(|a| a.1),
+        status: status_result.as_ref().map(|s| s.status.to_string()),
+        status_detail: status_result,
     };
     Ok(RunResult {
         config: cfg.clone(),
@@ -431,6 +526,10 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
             "contact_high_m",
             "n_wet",
             "dt_s",
+            "receding_deg",
+            "receding_err_deg",
+            "advancing_deg",
+            "advancing_err_deg",
         ]
         .map(String::from),
     );
@@ -450,6 +549,14 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
         );
         r.push(s.n_wet.to_string());
         r.push(format!("{:e}", s.dt));
+        for a in [
+            s.receding_deg,
+            s.receding_err_deg,
+            s.advancing_deg,
+            s.advancing_err_deg,
+        ] {
+            r.push(a.map(|x| format!("{x:.3}")).unwrap_or_default());
+        }
         w.write_record(&r).expect("in-memory write");
     }
     w.into_inner().expect("in-memory write")

@@ -1,0 +1,139 @@
+//! Retent or moving (thesis tables 4.2 and 4.6), from how the droplet's centre of mass moves
+//! after gravity is switched on.
+//!
+//! Criterion: over the last `window` fraction of the time since gravity came on, fit the height
+//! of the centre of mass against time by least squares; the droplet is `moving` when the
+//! downward speed (minus the slope) exceeds `threshold_mm_s`, and `retent` otherwise. A droplet
+//! that slid off the lower end of the modelled wall is `moving`. The slope's 95 % confidence
+//! interval (Student's t, n − 2 degrees of freedom) is reported, so a speed whose interval
+//! straddles the threshold can be seen as undecided. A retained droplet still oscillates by a
+//! few mm/s in its centre-of-mass velocity, which is why an instantaneous speed is not used.
+
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// The two outcomes of the thesis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Retent,
+    Moving,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Retent => "retent",
+            Status::Moving => "moving",
+        })
+    }
+}
+
+/// The classification and the numbers behind it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StatusResult {
+    pub status: Status,
+    /// downward speed of the centre of mass over the window (mm/s)
+    pub speed_mm_s: f64,
+    /// its 95 % confidence interval (mm/s)
+    pub speed_ci95_mm_s: [f64; 2],
+    /// the time window of the fit (s)
+    pub window_s: [f64; 2],
+}
+
+/// A least-squares slope and its 95 % confidence half-width.
+pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
+    let n = t.len();
+    if n < 3 {
+        return None;
+    }
+    let nf = n as f64;
+    let tm = t.iter().sum::<f64>() / nf;
+    let ym = y.iter().sum::<f64>() / nf;
+    let stt: f64 = t.iter().map(|x| (x - tm).powi(2)).sum();
+    if stt <= 0.0 {
+        return None;
+    }
+    let sty: f64 = t.iter().zip(y).map(|(a, b)| (a - tm) * (b - ym)).sum();
+    let slope = sty / stt;
+    let rss: f64 = t
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - ym - slope * (a - tm)).powi(2))
+        .sum();
+    let se = (rss / (nf - 2.0) / stt).sqrt();
+    let tq = StudentsT::new(0.0, 1.0, nf - 2.0).ok()?.inverse_cdf(0.975);
+    Some((slope, tq * se))
+}
+
+/// Classify from samples of time `t` (s) and centre-of-mass height `up` (m). `None` when fewer
+/// than three samples fall in the window (e.g. the run ended before gravity came on).
+pub fn classify(
+    t: &[f64],
+    up: &[f64],
+    t_gravity: f64,
+    window: f64,
+    threshold_mm_s: f64,
+    slid_off: bool,
+) -> Option<StatusResult> {
+    let t_end = *t.last()?;
+    let t0 = t_end - window * (t_end - t_gravity).max(0.0);
+    let (ts, ys): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(up)
+        .filter(|(a, _)| **a >= t0.max(t_gravity))
+        .map(|(a, b)| (*a, *b))
+        .unzip();
+    let (slope, half) = slope_ci95(&ts, &ys)?;
+    let speed = -slope * 1e3;
+    let status = if slid_off || speed > threshold_mm_s {
+        Status::Moving
+    } else {
+        Status::Retent
+    };
+    Some(StatusResult {
+        status,
+        speed_mm_s: speed,
+        speed_ci95_mm_s: [speed - half * 1e3, speed + half * 1e3],
+        window_s: [ts[0], t_end],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_steadily_translated_droplet_is_moving_and_one_at_rest_retent() {
+        let t: Vec<f64> = (0..=150).map(|i| i as f64 * 1e-3).collect();
+        // gravity at 0.05 s, then sliding at 20 mm/s with a 3 mm/s wobble
+        let sliding: Vec<f64> = t
+            .iter()
+            .map(|&s| -0.02 * (s - 0.05).max(0.0) + 3e-6 * (s * 400.0).sin())
+            .collect();
+        let r = classify(&t, &sliding, 0.05, 0.3, 5.0, false).unwrap();
+        assert_eq!(r.status, Status::Moving);
+        assert!((r.speed_mm_s - 20.0).abs() < 1.0, "{r:?}");
+        assert!(r.speed_ci95_mm_s[0] < 20.0 && r.speed_ci95_mm_s[1] > 20.0 - 1.0);
+        let resting: Vec<f64> = t
+            .iter()
+            .map(|&s| -3e-4 + 3e-6 * (s * 400.0).sin())
+            .collect();
+        let r = classify(&t, &resting, 0.05, 0.3, 5.0, false).unwrap();
+        assert_eq!(r.status, Status::Retent);
+        assert!(r.speed_mm_s.abs() < 1.0);
+        assert_eq!(
+            classify(&t, &resting, 0.05, 0.3, 5.0, true).unwrap().status,
+            Status::Moving
+        );
+        assert!(classify(&t[..2], &resting[..2], 0.0, 0.3, 5.0, false).is_none());
+    }
+
+    #[test]
+    fn slope_matches_a_hand_computation() {
+        let (s, h) = slope_ci95(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5]).unwrap();
+        // Σ(t−1.5)(y−4.125) / Σ(t−1.5)² = 10.75/5 = 2.15
+        assert!((s - 2.15).abs() < 1e-12);
+        assert!(h > 0.0);
+    }
+}
