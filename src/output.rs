@@ -169,18 +169,18 @@ pub fn read_fluid_positions(path: &Path) -> Result<(usize, Vec<Vec<f64>>), ReadE
             continue;
         }
         let mut v = Vec::with_capacity(dim);
-        for d in 0..dim {
+        for (d, col) in cols.iter().enumerate().take(dim) {
             let field = rec.get(d).unwrap_or("");
             let x: f64 = field.parse().map_err(|_| ReadError::Row {
                 path: p.clone(),
                 line,
-                msg: format!("`{field}` in column {} is not a number", cols[d]),
+                msg: format!("`{field}` in column {col} is not a number"),
             })?;
             if !x.is_finite() {
                 return Err(ReadError::Row {
                     path: p.clone(),
                     line,
-                    msg: format!("non-finite {} = {field}", cols[d]),
+                    msg: format!("non-finite {col} = {field}"),
                 });
             }
             v.push(x);

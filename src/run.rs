@@ -121,10 +121,16 @@ pub struct Summary {
     pub status_detail: Option<StatusResult>,
 }
 
+/// An angle and its uncertainty (degrees).
+pub type AngleEstimate = (f64, f64);
+
 /// Mean angles over the samples from `t0` on, each with the error
 /// √(CI₉₅² + mean fit error²): the 95 % confidence half-width of the window mean (Student's t)
 /// combined with the measurement's own uncertainty.
-pub fn window_angles(samples: &[Sample], t0: f64) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+pub fn window_angles(
+    samples: &[Sample],
+    t0: f64,
+) -> (Option<AngleEstimate>, Option<AngleEstimate>) {
     let pick = |f: fn(&Sample) -> Option<(f64, f64)>| {
         let v: Vec<(f64, f64)> = samples
             .iter()
@@ -388,10 +394,11 @@ pub fn simulate<const D: usize>(
     } else {
         (None, None)
     };
-    if stable && receding.is_none() {
-        if let Err(e) = measure_angles(&sim, cfg) {
-            warnings.push(format!("angles not measured at the end: {e}"));
-        }
+    if stable
+        && receding.is_none()
+        && let Err(e) = measure_angles(&sim, cfg)
+    {
+        warnings.push(format!("angles not measured at the end: {e}"));
     }
     let up_series: Vec<f64> = samples.iter().map(|s| s.com[D - 1]).collect();
     let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
