@@ -138,3 +138,85 @@ fn a_blow_up_exits_3_and_keeps_what_it_has() {
     assert!(s.contains("\"stable\": false"));
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// A 2D lattice cap of radius 20 spacings (Δ = 0.1 mm) on the wall x = 0, with a 90° angle
+/// at both ends, plus a few wall rows that the reader must skip.
+fn cap_csv(path: &std::path::Path) {
+    let mut s = String::from("x,y,kind\n");
+    let (d, r) = (1e-4, 20.0);
+    for i in 0..25 {
+        for k in -25..=25 {
+            let (x, y) = (i as f64 + 0.5, k as f64 + 0.5);
+            if x * x + y * y <= r * r {
+                s += &format!("{},{},fluid\n", x * d, y * d);
+            }
+        }
+    }
+    for k in -30..30 {
+        s += &format!("{},{},wall\n", -0.5 * d, k as f64 * d);
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn measure_reads_a_cap_and_prints_json() {
+    let f = tmp("cap.csv");
+    cap_csv(&f);
+    let (code, out, err) = dropcal(&["measure", f.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for k in [
+        "receding_deg",
+        "advancing_deg",
+        "receding_err_deg",
+        "advancing_err_deg",
+    ] {
+        let v = j[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} missing: {out}"));
+        assert!(v.is_finite());
+    }
+    for k in ["receding", "advancing"] {
+        let a = j[format!("{k}_deg")].as_f64().unwrap();
+        let e = j[format!("{k}_err_deg")].as_f64().unwrap();
+        assert!((a - 90.0).abs() <= 2.0 * e + 2.0, "{k}: {a} ± {e}");
+    }
+    let (code, out, _) = dropcal(&["measure", f.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("receding") && out.contains("advancing") && out.contains("contact length"),
+        "{out}"
+    );
+    std::fs::remove_file(&f).ok();
+}
+
+#[test]
+fn measure_rejects_bad_files_with_exit_code_2() {
+    let f = tmp("bad.csv");
+    let cases: &[(&str, &str)] = &[
+        ("a,b\n1,2\n", "malformed header"),
+        ("x,y\n1e-4,abc\n", "line 2"),
+        ("x,y\n1e-4,0\n2e-4,0\n", "too few particles"),
+    ];
+    for (content, needle) in cases {
+        std::fs::write(&f, content).unwrap();
+        let (code, _, err) = dropcal(&["measure", f.to_str().unwrap()]);
+        assert_eq!(code, 2, "{content}: {err}");
+        assert!(err.contains(needle), "{content}: {err}");
+    }
+    // a droplet far from the wall
+    let mut far = String::from("x,y\n");
+    for i in 0..10 {
+        for k in 0..10 {
+            far += &format!("{},{}\n", 0.01 + i as f64 * 1e-4, k as f64 * 1e-4);
+        }
+    }
+    std::fs::write(&f, far).unwrap();
+    let (code, _, err) = dropcal(&["measure", f.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no particle is within"), "{err}");
+    let (code, _, err) = dropcal(&["measure", "/nonexistent/p.csv"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot read"), "{err}");
+    std::fs::remove_file(&f).ok();
+}

@@ -217,8 +217,21 @@ fn outputs_are_written_with_the_resolved_config() {
         "steps_per_s",
         "stable",
         "instability",
+        "receding_deg",
+        "advancing_deg",
+        "receding_err_deg",
+        "advancing_err_deg",
+        "status",
+        "slide_mm",
     ] {
         assert!(summary.get(k).is_some(), "summary lacks {k}");
+    }
+    // a 1 ms old block still has its square corners: both angles near 90°
+    for k in ["receding_deg", "advancing_deg"] {
+        let a = summary[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} is not a number"));
+        assert!((60.0..120.0).contains(&a), "{k} = {a}");
     }
     assert_eq!(summary["steps"], 1000);
     let csv = std::fs::read_to_string(dir.join("particles_final.csv")).unwrap();
