@@ -239,3 +239,32 @@ fn outputs_are_written_with_the_resolved_config() {
     assert!(csv.contains(",fluid,") && csv.contains(",wall,"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_adaptive_step_stays_within_both_cfl_limits() {
+    let c = cfg(
+        2,
+        &["sph.adaptive_dt=true", "sph.dt=1e-4", "run.t_end=0.002"],
+    );
+    let (mut sim, _) = run::setup::<2>(&c).unwrap();
+    let h = c.sph.h;
+    let mut n = 0;
+    while sim.time() < 0.002 {
+        let a = sim.max_acceleration();
+        sim.step().unwrap();
+        let limit = (0.25 * h / c.fluid.c).min(if a > 0.0 {
+            0.25 * (h / a).sqrt()
+        } else {
+            f64::INFINITY
+        });
+        assert!(
+            sim.dt() <= limit * (1.0 + 1e-12),
+            "Δt = {} above the limit {limit}",
+            sim.dt()
+        );
+        n += 1;
+    }
+    // it takes the largest stable step, not the fixed thesis one
+    assert!(sim.dt() > 1e-6, "Δt = {}", sim.dt());
+    assert!(n < 2000, "{n} steps");
+}
