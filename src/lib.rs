@@ -5,7 +5,9 @@
 //! Data flows one way: CLI → [`run`] → [`scene`], [`sph`] → results. The library never prints.
 
 pub mod angles;
+pub mod calibrate;
 pub mod config;
+pub mod experiment;
 pub mod output;
 pub mod run;
 pub mod scene;

@@ -9,11 +9,11 @@
 //! straddles the threshold can be seen as undecided. A retained droplet still oscillates by a
 //! few mm/s in its centre-of-mass velocity, which is why an instantaneous speed is not used.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// The two outcomes of the thesis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     Retent,

@@ -1,0 +1,528 @@
+//! Calibration: fit the fluid–fluid, fluid–wetted-wall and fluid–non-wetted-wall strengths and
+//! the speed of sound so that the simulated angles and statuses match the experiment.
+//!
+//! Kept apart as argmin keeps them: the [`Simulator`] (what one evaluation of one mass costs, a
+//! trait so the loop can be tested against a cheap stand-in), the pure [`objective`], the search
+//! [`Space`] (the physical parameters mapped to a unit cube: log s, linear c), the solvers
+//! (argmin's Nelder–Mead and particle swarm, seeded) and the observer (a callback per evaluation).
+//!
+//! The time step follows c: Δt = 0.2·h/c, below the acoustic CFL limit 0.25·h/c, so a larger c
+//! stays stable.
+
+pub mod objective;
+pub mod store;
+
+use crate::config::Config;
+use crate::experiment::Observation;
+use crate::run::{self, RunOptions};
+use argmin::core::{CostFunction, Error as ArgminError, Executor};
+use argmin::solver::neldermead::NelderMead;
+use argmin::solver::particleswarm::ParticleSwarm;
+use objective::{Objective, SimOutcome};
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::Mutex;
+use std::time::Instant;
+use store::Store;
+
+/// The calibrated parameters, in this order.
+pub const NAMES: [&str; 4] = ["s_ff", "s_fw", "s_fn", "c"];
+
+/// Physical parameter values `[s_ff, s_fw, s_fn, c]` (s in the configured unit, c in m/s).
+pub type Params = [f64; 4];
+
+/// Bounds and fixed values of the search.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Space {
+    pub lo: Params,
+    pub hi: Params,
+    /// parameters held at a value (`--fix c=8`)
+    pub fixed: [Option<f64>; 4],
+}
+
+impl Space {
+    /// Default bounds: the s around the thesis's values over about a decade each side (s_fn's
+    /// lower bound is the thesis's 3D value), c from the thesis's value up to 2.5 times it.
+    pub fn defaults(dim: usize) -> Self {
+        if dim == 2 {
+            Space {
+                lo: [0.1, 0.05, 0.02, 10.0],
+                hi: [1.0, 1.0, 0.8, 30.0],
+                fixed: [None; 4],
+            }
+        } else {
+            Space {
+                lo: [0.01, 0.005, 0.00005, 8.0],
+                hi: [0.1, 0.1, 0.08, 20.0],
+                fixed: [None; 4],
+            }
+        }
+    }
+
+    /// Check the bounds; the message names the parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        for k in 0..4 {
+            let (l, h) = (self.lo[k], self.hi[k]);
+            if !(l.is_finite() && h.is_finite() && l > 0.0 && h > l) {
+                return Err(format!(
+                    "bounds of {} are empty or not positive: [{l}, {h}]",
+                    NAMES[k]
+                ));
+            }
+            if let Some(v) = self.fixed[k]
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err(format!(
+                    "--fix {}={v}: the value must be positive",
+                    NAMES[k]
+                ));
+            }
+        }
+        if self.free().is_empty() {
+            return Err("every parameter is fixed: nothing to calibrate".into());
+        }
+        Ok(())
+    }
+
+    /// Indices of the free parameters.
+    pub fn free(&self) -> Vec<usize> {
+        (0..4).filter(|&k| self.fixed[k].is_none()).collect()
+    }
+
+    /// Unit-cube coordinates (one per free parameter, clamped to [0, 1]) to physical values:
+    /// s log-uniformly, c linearly.
+    pub fn to_physical(&self, u: &[f64], base: &Params) -> Params {
+        let mut p = *base;
+        for (k, v) in self.fixed.iter().enumerate() {
+            if let Some(v) = v {
+                p[k] = *v;
+            }
+        }
+        for (i, &k) in self.free().iter().enumerate() {
+            let t = u[i].clamp(0.0, 1.0);
+            let v = if k < 3 {
+                (self.lo[k].ln() + t * (self.hi[k].ln() - self.lo[k].ln())).exp()
+            } else {
+                self.lo[k] + t * (self.hi[k] - self.lo[k])
+            };
+            p[k] = v.clamp(self.lo[k], self.hi[k]);
+        }
+        p
+    }
+
+    /// Physical values to unit-cube coordinates of the free parameters.
+    pub fn to_unit(&self, p: &Params) -> Vec<f64> {
+        self.free()
+            .iter()
+            .map(|&k| {
+                let v = p[k].clamp(self.lo[k], self.hi[k]);
+                if k < 3 {
+                    (v.ln() - self.lo[k].ln()) / (self.hi[k].ln() - self.lo[k].ln())
+                } else {
+                    (v - self.lo[k]) / (self.hi[k] - self.lo[k])
+                }
+            })
+            .collect()
+    }
+}
+
+/// One simulation of one mass at one parameter set.
+pub trait Simulator: Sync {
+    fn simulate(&self, params: &Params, mass_mg: f64) -> SimOutcome;
+}
+
+/// The real simulator: the configured scene with the parameters set, through the on-disk store.
+pub struct SphSimulator {
+    pub base: Config,
+    pub store: Store,
+    /// simulations actually run (not found in the store) by this process
+    pub ran: std::sync::atomic::AtomicUsize,
+}
+
+impl SphSimulator {
+    /// The full configuration of one simulation.
+    pub fn config(&self, p: &Params, mass_mg: f64) -> Config {
+        let mut c = self.base.clone();
+        c.surface.s_ff = p[0];
+        c.surface.s_fw = p[1];
+        c.surface.s_fn = p[2];
+        c.fluid.c = p[3];
+        c.sph.dt = 0.2 * c.sph.h / p[3];
+        c.scene.mass_mg = mass_mg;
+        c
+    }
+}
+
+impl Simulator for SphSimulator {
+    fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
+        let cfg = self.config(p, mass_mg);
+        if let Some(o) = self.store.get(&cfg) {
+            return o;
+        }
+        let started = Instant::now();
+        let res = match cfg.scene.dim {
+            2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
+            _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
+        };
+        let outcome = match res {
+            Ok(s) => SimOutcome {
+                mass_mg,
+                stable: s.stable,
+                receding_deg: s.receding_deg,
+                advancing_deg: s.advancing_deg,
+                receding_err_deg: s.receding_err_deg,
+                advancing_err_deg: s.advancing_err_deg,
+                status: s.status_detail.map(|d| d.status),
+                instability: s.instability.map(|i| i.to_string()),
+                wall_time_s: started.elapsed().as_secs_f64(),
+            },
+            Err(e) => SimOutcome {
+                mass_mg,
+                stable: false,
+                receding_deg: None,
+                advancing_deg: None,
+                receding_err_deg: None,
+                advancing_err_deg: None,
+                status: None,
+                instability: Some(e.to_string()),
+                wall_time_s: started.elapsed().as_secs_f64(),
+            },
+        };
+        self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        // a store that cannot be written costs a rerun later, never this result
+        let _ = self.store.put(&cfg, &outcome);
+        outcome
+    }
+}
+
+/// The search method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    NelderMead,
+    ParticleSwarm,
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "nelder-mead" | "nm" => Ok(Method::NelderMead),
+            "pso" | "particle-swarm" => Ok(Method::ParticleSwarm),
+            _ => Err(format!("unknown method `{s}`: use nelder-mead or pso")),
+        }
+    }
+}
+
+/// One evaluation: a parameter set, every mass's outcome, the objective.
+#[derive(Clone, Debug, Serialize)]
+pub struct Evaluation {
+    pub index: usize,
+    pub params: Params,
+    pub outcomes: Vec<SimOutcome>,
+    pub objective: Objective,
+    pub wall_time_s: f64,
+}
+
+/// What the calibration was asked to do.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub method: Method,
+    /// maximum number of evaluations (each runs one simulation per fitted mass)
+    pub budget: usize,
+    pub seed: u64,
+    pub space: Space,
+    /// the starting point (physical values; fixed parameters override it)
+    pub start: Params,
+    /// masses fitted (each must have data)
+    pub masses: Vec<f64>,
+}
+
+/// The result of a calibration.
+#[derive(Clone, Debug, Serialize)]
+pub struct Calibration {
+    pub best: Evaluation,
+    pub evaluations: Vec<Evaluation>,
+    /// 1-based index of the evaluation that first reached the best objective
+    pub evaluations_to_best: usize,
+    pub wall_time_s: f64,
+}
+
+struct Problem<'a> {
+    sim: &'a dyn Simulator,
+    settings: &'a Settings,
+    obs: &'a [Observation],
+    log: &'a Mutex<Vec<Evaluation>>,
+    observer: Mutex<&'a mut (dyn FnMut(&Evaluation, &Evaluation) + Send)>,
+}
+
+const BUDGET_SPENT: &str = "evaluation budget spent";
+
+impl Problem<'_> {
+    fn evaluate(&self, u: &[f64]) -> Result<f64, ArgminError> {
+        let n = self.log.lock().expect("log").len();
+        if n >= self.settings.budget {
+            return Err(ArgminError::msg(BUDGET_SPENT));
+        }
+        let p = self.settings.space.to_physical(u, &self.settings.start);
+        let t0 = Instant::now();
+        let outcomes: Vec<SimOutcome> = self
+            .settings
+            .masses
+            .par_iter()
+            .map(|&m| self.sim.simulate(&p, m))
+            .collect();
+        let objective = objective::evaluate(&outcomes, self.obs);
+        // a step outside the unit cube is evaluated at its clamped point, plus a slope back in
+        let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
+        let total = objective.total + 100.0 * outside;
+        let e = Evaluation {
+            index: n + 1,
+            params: p,
+            outcomes,
+            objective,
+            wall_time_s: t0.elapsed().as_secs_f64(),
+        };
+        let mut log = self.log.lock().expect("log");
+        log.push(e.clone());
+        let best = log
+            .iter()
+            .min_by(|a, b| a.objective.total.total_cmp(&b.objective.total))
+            .expect("non-empty")
+            .clone();
+        drop(log);
+        (self.observer.lock().expect("observer"))(&e, &best);
+        Ok(total)
+    }
+}
+
+impl CostFunction for Problem<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
+        self.evaluate(u)
+    }
+}
+
+/// Run the calibration. `observer(evaluation, best so far)` is called after every evaluation.
+pub fn calibrate(
+    sim: &dyn Simulator,
+    obs: &[Observation],
+    settings: &Settings,
+    observer: &mut (dyn FnMut(&Evaluation, &Evaluation) + Send),
+) -> Result<Calibration, String> {
+    settings.space.validate()?;
+    if settings.budget == 0 {
+        return Err("the budget must be at least 1 evaluation".into());
+    }
+    let started = Instant::now();
+    let log = Mutex::new(Vec::new());
+    let problem = Problem {
+        sim,
+        settings,
+        obs,
+        log: &log,
+        observer: Mutex::new(observer),
+    };
+    let u0 = settings.space.to_unit(&settings.start);
+    let k = u0.len();
+    let result = match settings.method {
+        Method::NelderMead => {
+            // a simplex of the start and one step of 0.2 (a fifth of each range) along every axis
+            let mut simplex = vec![u0.clone()];
+            for i in 0..k {
+                let mut v = u0.clone();
+                v[i] = if v[i] + 0.2 <= 1.0 {
+                    v[i] + 0.2
+                } else {
+                    v[i] - 0.2
+                };
+                simplex.push(v);
+            }
+            let solver = NelderMead::new(simplex)
+                .with_sd_tolerance(1e-4)
+                .map_err(|e| e.to_string())?;
+            Executor::new(problem, solver)
+                .configure(|s| s.max_iters(settings.budget as u64))
+                .run()
+                .map(|_| ())
+        }
+        Method::ParticleSwarm => {
+            let particles = (2 * k + 2).min(settings.budget.max(2));
+            let solver = ParticleSwarm::new((vec![0.0; k], vec![1.0; k]), particles)
+                .with_rng_generator(rand::rngs::StdRng::seed_from_u64(settings.seed));
+            Executor::new(problem, solver)
+                .configure(|s| s.max_iters(settings.budget.div_ceil(particles) as u64))
+                .run()
+                .map(|_| ())
+        }
+    };
+    match result {
+        Ok(()) => {}
+        // the budget ends the search by design; any other solver error is reported
+        Err(e) if e.to_string().contains(BUDGET_SPENT) => {}
+        Err(e) => return Err(format!("solver failed: {e}")),
+    }
+    finish(log.into_inner().expect("log"), started)
+}
+
+fn finish(log: Vec<Evaluation>, started: Instant) -> Result<Calibration, String> {
+    let best = log
+        .iter()
+        .min_by(|a, b| a.objective.total.total_cmp(&b.objective.total))
+        .ok_or("no evaluation finished")?
+        .clone();
+    Ok(Calibration {
+        evaluations_to_best: best.index,
+        best,
+        evaluations: log,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stand-in with a known optimum: the angles equal the experiment exactly at `OPT` and
+    /// drift from it smoothly (in log s and in c) away from it.
+    struct StandIn {
+        obs: Vec<Observation>,
+        calls: std::sync::atomic::AtomicUsize,
+    }
+
+    const OPT: Params = [0.05, 0.03, 0.01, 12.0];
+
+    impl Simulator for StandIn {
+        fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
+            self.calls
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let e = self.obs.iter().find(|o| o.mass_mg == mass_mg).unwrap();
+            let d: Vec<f64> = (0..3)
+                .map(|k| (p[k] / OPT[k]).ln())
+                .chain([(p[3] - OPT[3]) / 4.0])
+                .collect();
+            let fr = 1.0 + 0.3 * d[0] - 0.4 * d[1] + 0.05 * d[3];
+            let fa = 1.0 + 0.2 * d[0] + 0.3 * d[2] - 0.05 * d[3] + 0.1 * d[1] * d[1];
+            SimOutcome {
+                mass_mg,
+                stable: true,
+                receding_deg: Some(e.receding_deg * fr),
+                advancing_deg: Some(e.advancing_deg * fa),
+                receding_err_deg: Some(0.0),
+                advancing_err_deg: Some(0.0),
+                status: Some(e.status),
+                instability: None,
+                wall_time_s: 0.0,
+            }
+        }
+    }
+
+    fn setup(method: Method, budget: usize) -> (StandIn, Settings) {
+        let obs = crate::experiment::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/experiment.csv"
+        )))
+        .unwrap();
+        let masses = obs.iter().map(|o| o.mass_mg).collect();
+        let settings = Settings {
+            method,
+            budget,
+            seed: 7,
+            space: Space::defaults(3),
+            start: [0.0375, 0.0375, 0.005, 8.0],
+            masses,
+        };
+        (
+            StandIn {
+                obs,
+                calls: Default::default(),
+            },
+            settings,
+        )
+    }
+
+    #[test]
+    fn both_methods_find_the_known_optimum_within_their_budget() {
+        for (method, budget, goal) in [
+            (Method::NelderMead, 150, 0.5),
+            (Method::ParticleSwarm, 200, 2.0),
+        ] {
+            let (sim, settings) = setup(method, budget);
+            let obs = sim.obs.clone();
+            let mut n = 0;
+            let cal = calibrate(&sim, &obs, &settings, &mut |_, _| n += 1).unwrap();
+            assert!(cal.evaluations.len() <= budget);
+            assert_eq!(n, cal.evaluations.len());
+            assert!(
+                cal.best.objective.total < goal,
+                "{method:?}: best J = {} at {:?}",
+                cal.best.objective.total,
+                cal.best.params
+            );
+            // the start point was far from it
+            assert!(
+                cal.evaluations[0].objective.total > 5.0,
+                "start J = {}",
+                cal.evaluations[0].objective.total
+            );
+        }
+    }
+
+    #[test]
+    fn runs_are_deterministic_and_respect_fixed_parameters() {
+        let (sim, mut settings) = setup(Method::ParticleSwarm, 30);
+        settings.space.fixed[3] = Some(9.0);
+        let obs = sim.obs.clone();
+        let a = calibrate(&sim, &obs, &settings, &mut |_, _| {}).unwrap();
+        let b = calibrate(&sim, &obs, &settings, &mut |_, _| {}).unwrap();
+        let pa: Vec<Params> = a.evaluations.iter().map(|e| e.params).collect();
+        let pb: Vec<Params> = b.evaluations.iter().map(|e| e.params).collect();
+        assert_eq!(pa, pb);
+        assert!(pa.iter().all(|p| p[3] == 9.0));
+        assert!(
+            pa.iter()
+                .all(|p| (0..3)
+                    .all(|k| p[k] >= settings.space.lo[k] && p[k] <= settings.space.hi[k]))
+        );
+    }
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let (sim, mut settings) = setup(Method::NelderMead, 0);
+        let obs = sim.obs.clone();
+        assert!(
+            calibrate(&sim, &obs, &settings, &mut |_, _| {})
+                .unwrap_err()
+                .contains("budget")
+        );
+        settings.budget = 5;
+        settings.space.lo[1] = 0.2;
+        assert!(
+            calibrate(&sim, &obs, &settings, &mut |_, _| {})
+                .unwrap_err()
+                .contains("s_fw")
+        );
+        settings.space = Space::defaults(3);
+        settings.space.fixed = [Some(1.0); 4];
+        assert!(
+            calibrate(&sim, &obs, &settings, &mut |_, _| {})
+                .unwrap_err()
+                .contains("fixed")
+        );
+        assert!("simplex".parse::<Method>().is_err());
+    }
+
+    #[test]
+    fn the_unit_cube_maps_log_s_and_linear_c() {
+        let s = Space::defaults(3);
+        let p = s.to_physical(&[0.0, 1.0, 0.5, 0.5], &[0.0; 4]);
+        assert!((p[0] - 0.01).abs() < 1e-15);
+        assert!((p[1] - 0.1).abs() < 1e-15);
+        assert!((p[2] - (0.00005f64 * 0.08).sqrt()).abs() < 1e-12);
+        assert_eq!(p[3], 14.0);
+        let u = s.to_unit(&p);
+        assert!((u[2] - 0.5).abs() < 1e-12 && (u[3] - 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,153 @@
+//! The calibration objective: how far simulated droplets are from the experiment.
+//!
+//! For each mass with data, the thesis's relative deviations |θ_num − θ_exp| / θ_exp of the
+//! receding and the advancing angle (in %). The objective is
+//!
+//! J = ½(mean dev θR + mean dev θA) + 25·(wrong statuses)/n + 100·(unstable or unmeasured runs)/n
+//!
+//! so a wrong retent/moving status costs as much as a 25 % angle error, and a run that blew up
+//! (or whose angles could not be read) 100 %: a penalty, not a crash, which keeps the optimiser
+//! away from the unstable region without ending the calibration.
+
+use crate::experiment::Observation;
+use crate::status::Status;
+use serde::{Deserialize, Serialize};
+
+/// Penalty (in objective points) of a wrong status, per mass.
+pub const STATUS_PENALTY: f64 = 25.0;
+/// Penalty of an unstable or unmeasurable run, per mass.
+pub const UNSTABLE_PENALTY: f64 = 100.0;
+
+/// What one simulation of one mass gave.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimOutcome {
+    pub mass_mg: f64,
+    pub stable: bool,
+    pub receding_deg: Option<f64>,
+    pub advancing_deg: Option<f64>,
+    pub receding_err_deg: Option<f64>,
+    pub advancing_err_deg: Option<f64>,
+    pub status: Option<Status>,
+    /// where and why it blew up, if it did
+    pub instability: Option<String>,
+    pub wall_time_s: f64,
+}
+
+/// The parts of the objective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Objective {
+    /// mean relative deviation of θR and θA over the measured runs (%)
+    pub mean_dev_receding_pct: f64,
+    pub mean_dev_advancing_pct: f64,
+    pub wrong_status: usize,
+    pub failed: usize,
+    pub total: f64,
+}
+
+/// Relative deviation |num − exp| / exp in percent (the thesis's definition).
+pub fn deviation_pct(num: f64, exp: f64) -> f64 {
+    100.0 * (num - exp).abs() / exp
+}
+
+/// J for the outcomes of one parameter set against the observations of the same masses.
+pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
+    let mut dr = Vec::new();
+    let mut da = Vec::new();
+    let (mut wrong, mut failed) = (0, 0);
+    for o in outcomes {
+        let Some(e) = obs.iter().find(|e| e.mass_mg == o.mass_mg) else {
+            continue;
+        };
+        match (o.stable, o.receding_deg, o.advancing_deg) {
+            (true, Some(r), Some(a)) => {
+                dr.push(deviation_pct(r, e.receding_deg));
+                da.push(deviation_pct(a, e.advancing_deg));
+            }
+            _ => failed += 1,
+        }
+        if o.stable && o.status != Some(e.status) {
+            wrong += 1;
+        }
+    }
+    let n = outcomes.len().max(1) as f64;
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
+    let (mr, ma) = (mean(&dr), mean(&da));
+    let total =
+        0.5 * (mr + ma) + STATUS_PENALTY * wrong as f64 / n + UNSTABLE_PENALTY * failed as f64 / n;
+    Objective {
+        mean_dev_receding_pct: mr,
+        mean_dev_advancing_pct: ma,
+        wrong_status: wrong,
+        failed,
+        total,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(m: f64, r: f64, a: f64, s: Status) -> SimOutcome {
+        SimOutcome {
+            mass_mg: m,
+            stable: true,
+            receding_deg: Some(r),
+            advancing_deg: Some(a),
+            receding_err_deg: Some(1.0),
+            advancing_err_deg: Some(1.0),
+            status: Some(s),
+            instability: None,
+            wall_time_s: 1.0,
+        }
+    }
+
+    #[test]
+    fn deviations_follow_the_thesis_definition() {
+        // thesis table 4.3, 10 mg: 68°38′ against 68°12′ is 0.63 %
+        let d = deviation_pct(68.0 + 12.0 / 60.0, 68.0 + 38.0 / 60.0);
+        assert!((d - 0.63).abs() < 0.005, "{d}");
+        let obs = vec![
+            Observation {
+                mass_mg: 10.0,
+                receding_deg: 50.0,
+                advancing_deg: 80.0,
+                status: Status::Retent,
+            },
+            Observation {
+                mass_mg: 30.0,
+                receding_deg: 40.0,
+                advancing_deg: 80.0,
+                status: Status::Moving,
+            },
+        ];
+        let j = evaluate(
+            &[
+                outcome(10.0, 55.0, 80.0, Status::Retent),
+                outcome(30.0, 40.0, 88.0, Status::Moving),
+            ],
+            &obs,
+        );
+        assert!((j.mean_dev_receding_pct - 5.0).abs() < 1e-12);
+        assert!((j.mean_dev_advancing_pct - 5.0).abs() < 1e-12);
+        assert!((j.total - 5.0).abs() < 1e-12);
+        // a wrong status and a failed run are penalised, not fatal
+        let mut bad = outcome(30.0, 40.0, 80.0, Status::Retent);
+        let j = evaluate(
+            &[outcome(10.0, 50.0, 80.0, Status::Retent), bad.clone()],
+            &obs,
+        );
+        assert_eq!(j.wrong_status, 1);
+        assert!((j.total - STATUS_PENALTY / 2.0).abs() < 1e-12);
+        bad.stable = false;
+        bad.receding_deg = None;
+        let j = evaluate(&[outcome(10.0, 50.0, 80.0, Status::Retent), bad], &obs);
+        assert_eq!(j.failed, 1);
+        assert!((j.total - UNSTABLE_PENALTY / 2.0).abs() < 1e-12);
+    }
+}

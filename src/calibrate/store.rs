@@ -1,0 +1,82 @@
+//! Finished simulations on disk, keyed by everything that determines them: the resolved
+//! configuration (which holds the dimension, the mass and every parameter) and the code
+//! version. Each entry is written atomically, so an interrupted calibration loses nothing and a
+//! rerun of the same command re-simulates nothing that finished.
+
+use super::objective::SimOutcome;
+use crate::config::Config;
+use crate::output::write_atomic;
+use std::path::{Path, PathBuf};
+
+/// A folder of finished simulations.
+#[derive(Clone, Debug)]
+pub struct Store {
+    dir: PathBuf,
+}
+
+/// FNV-1a, 64 bit: a fixed hash, so keys are stable across runs and Rust versions.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+impl Store {
+    pub fn open(dir: &Path) -> std::io::Result<Self> {
+        std::fs::create_dir_all(dir)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The key of a configuration under this code version.
+    pub fn key(cfg: &Config) -> String {
+        let text = format!("dropcal {}\n{}", crate::VERSION, cfg.to_toml());
+        format!("{:016x}", fnv1a(text.as_bytes()))
+    }
+
+    fn path(&self, cfg: &Config) -> PathBuf {
+        self.dir.join(format!("{}.json", Self::key(cfg)))
+    }
+
+    /// The stored outcome of this configuration, if it finished before (and the stored config is
+    /// the same, guarding against a hash collision).
+    pub fn get(&self, cfg: &Config) -> Option<SimOutcome> {
+        let text = std::fs::read_to_string(self.path(cfg)).ok()?;
+        let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+        if v.get("config")?.as_str()? != cfg.to_toml() {
+            return None;
+        }
+        serde_json::from_value(v.get("outcome")?.clone()).ok()
+    }
+
+    pub fn put(&self, cfg: &Config, outcome: &SimOutcome) -> std::io::Result<()> {
+        let v = serde_json::json!({ "version": crate::VERSION, "config": cfg.to_toml(), "outcome": outcome });
+        write_atomic(
+            &self.path(cfg),
+            serde_json::to_string_pretty(&v)
+                .expect("serialises")
+                .as_bytes(),
+        )
+    }
+
+    /// Number of stored simulations.
+    pub fn len(&self) -> usize {
+        std::fs::read_dir(&self.dir)
+            .map(|d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "json"))
+                })
+                .count()
+            })
+            .unwrap_or(0)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
