@@ -2,7 +2,9 @@
 
 use clap::{Parser, Subcommand};
 use dropcal::angles::{self, MeasureOptions};
+use dropcal::calibrate;
 use dropcal::config::Config;
+use dropcal::experiment;
 use dropcal::run::{self, Progress, RunError, RunOptions, StopReason};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -30,6 +32,52 @@ enum Command {
     Simulate(SimulateArgs),
     /// Read the receding and advancing contact angles of a particle file.
     Measure(MeasureArgs),
+    /// Fit s_ff, s_fw, s_fn and c so the simulated angles and statuses match the experiment.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    /// dimension: 2 or 3
+    #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dim: u8,
+    /// masses to fit, in mg, comma-separated (each needs experimental data)
+    #[arg(long, default_value = "10,15,20,25,30")]
+    masses: String,
+    /// masses to leave out of the fit and report separately (comma-separated)
+    #[arg(long)]
+    holdout: Option<String>,
+    /// nelder-mead or pso
+    #[arg(long, default_value = "nelder-mead")]
+    method: String,
+    /// maximum number of evaluations (each simulates every fitted mass once)
+    #[arg(long, default_value_t = 12)]
+    budget: usize,
+    /// seed of the particle swarm
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// hold a parameter at a value, e.g. --fix c=12 (s_ff, s_fw, s_fn, c)
+    #[arg(long = "fix", value_name = "NAME=VALUE")]
+    fixes: Vec<String>,
+    /// search bounds of a parameter, e.g. --bounds s_fw=0.01:0.05
+    #[arg(long = "bounds", value_name = "NAME=LO:HI")]
+    bounds: Vec<String>,
+    /// the experiment CSV
+    #[arg(long, default_value = "data/experiment.csv")]
+    data: PathBuf,
+    /// base configuration of every simulation (e.g. data/hand-3d.toml); its s and c are the start
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// override one base configuration value (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// output folder [default: reports/runs/calibrate-<dim>d-<masses>]; rerunning into the same
+    /// folder resumes from its store of finished simulations
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// worker threads (default: all cores)
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -83,6 +131,7 @@ pub fn main() -> ExitCode {
     match cli.command {
         Command::Simulate(a) => simulate(a),
         Command::Measure(a) => measure(a),
+        Command::Calibrate(a) => calibrate(a),
     }
 }
 
@@ -151,6 +200,289 @@ fn measure(a: MeasureArgs) -> ExitCode {
         );
     }
     ExitCode::SUCCESS
+}
+
+/// A comma-separated list of distinct positive masses.
+fn parse_masses(s: &str, what: &str) -> Result<Vec<f64>, String> {
+    let mut out: Vec<f64> = Vec::new();
+    for part in s.split(',') {
+        let v: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| format!("{what}: `{}` is not a number", part.trim()))?;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!("{what}: masses must be positive (got {v})"));
+        }
+        if out.contains(&v) {
+            return Err(format!("{what}: {v} mg is listed twice"));
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+fn param_index(name: &str) -> Result<usize, String> {
+    calibrate::NAMES
+        .iter()
+        .position(|n| *n == name)
+        .ok_or_else(|| format!("unknown parameter `{name}`: use s_ff, s_fw, s_fn or c"))
+}
+
+fn calibrate(a: CalibrateArgs) -> ExitCode {
+    match calibrate_inner(a) {
+        Ok(code) => code,
+        Err(e) => input_error(e),
+    }
+}
+
+fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
+    let dim = a.dim as usize;
+    let masses = parse_masses(&a.masses, "--masses")?;
+    let holdout = match &a.holdout {
+        Some(h) => parse_masses(h, "--holdout")?,
+        None => Vec::new(),
+    };
+    let method: calibrate::Method = a.method.parse()?;
+    if a.budget == 0 {
+        return Err("--budget must be at least 1".into());
+    }
+    if a.threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
+    let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
+    let with_data: Vec<String> = obs.iter().map(|o| format!("{}", o.mass_mg)).collect();
+    for m in masses.iter().chain(&holdout) {
+        if !obs.iter().any(|o| o.mass_mg == *m) {
+            return Err(format!(
+                "{m} mg has no experimental data in {} (masses with data: {})",
+                a.data.display(),
+                with_data.join(", ")
+            ));
+        }
+    }
+    let fit: Vec<f64> = masses
+        .iter()
+        .copied()
+        .filter(|m| !holdout.contains(m))
+        .collect();
+    if fit.is_empty() {
+        return Err("every mass is held out: nothing left to fit".into());
+    }
+    let base =
+        Config::resolve(Some(dim), a.config.as_deref(), &a.sets).map_err(|e| e.to_string())?;
+    let mut space = calibrate::Space::defaults(dim);
+    for f in &a.fixes {
+        let (n, v) = f
+            .split_once('=')
+            .ok_or_else(|| format!("--fix expects NAME=VALUE (got `{f}`)"))?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("--fix {f}: `{v}` is not a number"))?;
+        space.fixed[param_index(n.trim())?] = Some(v);
+    }
+    for b in &a.bounds {
+        let (n, r) = b
+            .split_once('=')
+            .ok_or_else(|| format!("--bounds expects NAME=LO:HI (got `{b}`)"))?;
+        let (lo, hi) = r
+            .split_once(':')
+            .ok_or_else(|| format!("--bounds expects NAME=LO:HI (got `{b}`)"))?;
+        let k = param_index(n.trim())?;
+        space.lo[k] = lo
+            .trim()
+            .parse()
+            .map_err(|_| format!("--bounds {b}: `{lo}` is not a number"))?;
+        space.hi[k] = hi
+            .trim()
+            .parse()
+            .map_err(|_| format!("--bounds {b}: `{hi}` is not a number"))?;
+    }
+    space.validate()?;
+    let start = [
+        base.surface.s_ff,
+        base.surface.s_fw,
+        base.surface.s_fn,
+        base.fluid.c,
+    ];
+    let out = a.out.clone().unwrap_or_else(|| {
+        let ms: Vec<String> = masses.iter().map(|m| m.to_string()).collect();
+        PathBuf::from(format!("reports/runs/calibrate-{dim}d-{}", ms.join("_")))
+    });
+    let settings = calibrate::Settings {
+        method,
+        budget: a.budget,
+        seed: a.seed,
+        space,
+        start,
+        masses: fit.clone(),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let store = calibrate::store::Store::open(&out.join("store"))
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    let stored_before = store.len();
+    let sim = calibrate::SphSimulator {
+        base: base.clone(),
+        store,
+        ran: Default::default(),
+    };
+    let started = std::time::Instant::now();
+    let bar = progress_bar_n(a.budget as u64);
+    let budget = a.budget;
+    let mut log_csv: Vec<calibrate::Evaluation> = Vec::new();
+    let out_for_log = out.clone();
+    let fit_for_log = fit.clone();
+    let mut observer = |e: &calibrate::Evaluation, best: &calibrate::Evaluation| {
+        log_csv.push(e.clone());
+        let _ = dropcal::output::write_atomic(
+            &out_for_log.join("evaluations.csv"),
+            &calibrate::evaluations_csv(&log_csv, &fit_for_log),
+        );
+        let el = started.elapsed().as_secs_f64();
+        let eta = el / e.index as f64 * (budget - e.index) as f64;
+        let line = format!(
+            "eval {}/{budget}: s_ff={:.4e} s_fw={:.4e} s_fn={:.4e} c={:.2} → J={:.3} (θR {:.2} %, θA {:.2} %, {} wrong status, {} failed); best J={:.3}; {el:.0} s elapsed, ≤{eta:.0} s to go",
+            e.index,
+            e.params[0],
+            e.params[1],
+            e.params[2],
+            e.params[3],
+            e.objective.total,
+            e.objective.mean_dev_receding_pct,
+            e.objective.mean_dev_advancing_pct,
+            e.objective.wrong_status,
+            e.objective.failed,
+            best.objective.total
+        );
+        match &bar {
+            Some(b) => {
+                b.set_position(e.index as u64);
+                b.set_message(format!("best J = {:.3}", best.objective.total));
+                b.println(line);
+            }
+            None => eprintln!("{line}"),
+        }
+    };
+    let cal = pool.install(|| calibrate::calibrate(&sim, &obs, &settings, &mut observer))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    // the held-out masses at the best parameters, reported apart
+    let held: Vec<calibrate::objective::SimOutcome> = pool.install(|| {
+        holdout
+            .iter()
+            .map(|&m| calibrate::Simulator::simulate(&sim, &cal.best.params, m))
+            .collect()
+    });
+    let held_obj = (!held.is_empty()).then(|| calibrate::objective::evaluate(&held, &obs));
+    let best_cfg = {
+        let mut c = sim.config(&cal.best.params, base.scene.mass_mg);
+        c.scene.mass_mg = base.scene.mass_mg;
+        c
+    };
+    let ran = sim.ran.load(std::sync::atomic::Ordering::Relaxed);
+    let summary = serde_json::json!({
+        "version": dropcal::VERSION,
+        "dim": dim,
+        "method": settings.method,
+        "budget": settings.budget,
+        "seed": settings.seed,
+        "fitted_masses_mg": fit,
+        "holdout_masses_mg": holdout,
+        "space": settings.space,
+        "start": settings.start,
+        "evaluations": cal.evaluations.len(),
+        "evaluations_to_best": cal.evaluations_to_best,
+        "best_params": { "s_ff": cal.best.params[0], "s_fw": cal.best.params[1], "s_fn": cal.best.params[2], "c": cal.best.params[3] },
+        "best_objective": cal.best.objective,
+        "best_outcomes": cal.best.outcomes,
+        "holdout_outcomes": held,
+        "holdout_objective": held_obj,
+        "simulations_run": ran,
+        "simulations_in_store_before": stored_before,
+        "wall_time_s": cal.wall_time_s,
+    });
+    let w = |name: &str, bytes: &[u8]| {
+        dropcal::output::write_atomic(&out.join(name), bytes)
+            .map_err(|e| format!("{}: {e}", out.join(name).display()))
+    };
+    w("best.toml", best_cfg.to_toml().as_bytes())?;
+    w(
+        "evaluations.csv",
+        &calibrate::evaluations_csv(&cal.evaluations, &fit),
+    )?;
+    w(
+        "summary.json",
+        serde_json::to_string_pretty(&summary)
+            .expect("serialises")
+            .as_bytes(),
+    )?;
+    let b = &cal.best;
+    println!(
+        "best of {} evaluations (reached at {}): s_ff={:.5e} s_fw={:.5e} s_fn={:.5e} c={:.3} m/s",
+        cal.evaluations.len(),
+        cal.evaluations_to_best,
+        b.params[0],
+        b.params[1],
+        b.params[2],
+        b.params[3]
+    );
+    println!(
+        "  objective {:.3}: mean deviation θR {:.2} %, θA {:.2} %, {} wrong status, {} failed runs",
+        b.objective.total,
+        b.objective.mean_dev_receding_pct,
+        b.objective.mean_dev_advancing_pct,
+        b.objective.wrong_status,
+        b.objective.failed
+    );
+    for o in &b.outcomes {
+        let e = obs
+            .iter()
+            .find(|e| e.mass_mg == o.mass_mg)
+            .expect("checked above");
+        println!(
+            "  {:>5} mg: θR {} (exp {:.2}), θA {} (exp {:.2}), {} (exp {})",
+            o.mass_mg,
+            o.receding_deg.map_or("—".into(), |v| format!("{v:.2}")),
+            e.receding_deg,
+            o.advancing_deg.map_or("—".into(), |v| format!("{v:.2}")),
+            e.advancing_deg,
+            o.status.map_or("unstable".into(), |s| s.to_string()),
+            e.status
+        );
+    }
+    if let Some(h) = &held_obj {
+        println!(
+            "  held out {:?} mg: θR {:.2} %, θA {:.2} %, {} wrong status, {} failed",
+            holdout, h.mean_dev_receding_pct, h.mean_dev_advancing_pct, h.wrong_status, h.failed
+        );
+    }
+    let requested = cal.evaluations.len() * fit.len() + holdout.len();
+    println!(
+        "{ran} simulations run, {} taken from the store ({} were stored before); {:.0} s; results in {}",
+        requested.saturating_sub(ran),
+        stored_before,
+        cal.wall_time_s,
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar_n(n: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(n);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} evaluations {elapsed_precise} eta {eta} {msg}",
+        )
+        .expect("valid template"),
+    );
+    Some(b)
 }
 
 fn input_error(msg: impl std::fmt::Display) -> ExitCode {

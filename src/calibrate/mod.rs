@@ -62,21 +62,17 @@ impl Space {
 
     /// Check the bounds; the message names the parameter.
     pub fn validate(&self) -> Result<(), String> {
-        for k in 0..4 {
+        for (k, name) in NAMES.iter().enumerate() {
             let (l, h) = (self.lo[k], self.hi[k]);
             if !(l.is_finite() && h.is_finite() && l > 0.0 && h > l) {
                 return Err(format!(
-                    "bounds of {} are empty or not positive: [{l}, {h}]",
-                    NAMES[k]
+                    "bounds of {name} are empty or not positive: [{l}, {h}]"
                 ));
             }
             if let Some(v) = self.fixed[k]
                 && !(v.is_finite() && v > 0.0)
             {
-                return Err(format!(
-                    "--fix {}={v}: the value must be positive",
-                    NAMES[k]
-                ));
+                return Err(format!("--fix {name}={v}: the value must be positive"));
             }
         }
         if self.free().is_empty() {
@@ -249,21 +245,27 @@ pub struct Calibration {
     pub wall_time_s: f64,
 }
 
+/// Called after every evaluation with it and the best so far.
+pub type Observer<'a> = dyn FnMut(&Evaluation, &Evaluation) + Send + 'a;
+
 struct Problem<'a> {
     sim: &'a dyn Simulator,
     settings: &'a Settings,
     obs: &'a [Observation],
     log: &'a Mutex<Vec<Evaluation>>,
-    observer: Mutex<&'a mut (dyn FnMut(&Evaluation, &Evaluation) + Send)>,
+    observer: Mutex<&'a mut Observer<'a>>,
 }
 
-const BUDGET_SPENT: &str = "evaluation budget spent";
+/// The cost answered once the budget is spent.
+const SPENT_COST: f64 = 1e12;
 
 impl Problem<'_> {
     fn evaluate(&self, u: &[f64]) -> Result<f64, ArgminError> {
         let n = self.log.lock().expect("log").len();
         if n >= self.settings.budget {
-            return Err(ArgminError::msg(BUDGET_SPENT));
+            // argmin unwraps some cost calls, so a spent budget answers a huge cost without
+            // simulating; the remaining (bounded) iterations then cost nothing
+            return Ok(SPENT_COST);
         }
         let p = self.settings.space.to_physical(u, &self.settings.start);
         let t0 = Instant::now();
@@ -358,12 +360,7 @@ pub fn calibrate(
                 .map(|_| ())
         }
     };
-    match result {
-        Ok(()) => {}
-        // the budget ends the search by design; any other solver error is reported
-        Err(e) if e.to_string().contains(BUDGET_SPENT) => {}
-        Err(e) => return Err(format!("solver failed: {e}")),
-    }
+    result.map_err(|e| format!("solver failed: {e}"))?;
     finish(log.into_inner().expect("log"), started)
 }
 
@@ -379,6 +376,59 @@ fn finish(log: Vec<Evaluation>, started: Instant) -> Result<Calibration, String>
         evaluations: log,
         wall_time_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// `evaluations.csv`: one row per evaluation with the parameters, every mass's angles and
+/// statuses, the objective and the wall time.
+pub fn evaluations_csv(evals: &[Evaluation], masses: &[f64]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = ["evaluation", "s_ff", "s_fw", "s_fn", "c_m_s"]
+        .map(String::from)
+        .to_vec();
+    for m in masses {
+        for f in ["receding_deg", "advancing_deg", "status", "stable"] {
+            header.push(format!("m{m}_{f}"));
+        }
+    }
+    header.extend(
+        [
+            "dev_receding_pct",
+            "dev_advancing_pct",
+            "wrong_status",
+            "failed",
+            "objective",
+            "wall_time_s",
+        ]
+        .map(String::from),
+    );
+    w.write_record(&header).expect("in-memory");
+    let opt = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
+    for e in evals {
+        let mut r = vec![e.index.to_string()];
+        r.extend(e.params.iter().map(|p| format!("{p:.6e}")));
+        for m in masses {
+            match e.outcomes.iter().find(|o| o.mass_mg == *m) {
+                Some(o) => {
+                    r.push(opt(o.receding_deg));
+                    r.push(opt(o.advancing_deg));
+                    r.push(o.status.map(|s| s.to_string()).unwrap_or_default());
+                    r.push(o.stable.to_string());
+                }
+                None => r.extend([String::new(), String::new(), String::new(), String::new()]),
+            }
+        }
+        let j = &e.objective;
+        r.extend([
+            format!("{:.4}", j.mean_dev_receding_pct),
+            format!("{:.4}", j.mean_dev_advancing_pct),
+            j.wrong_status.to_string(),
+            j.failed.to_string(),
+            format!("{:.4}", j.total),
+            format!("{:.2}", e.wall_time_s),
+        ]);
+        w.write_record(&r).expect("in-memory");
+    }
+    w.into_inner().expect("in-memory")
 }
 
 #[cfg(test)]

@@ -220,3 +220,137 @@ fn measure_rejects_bad_files_with_exit_code_2() {
     assert!(err.contains("cannot read"), "{err}");
     std::fs::remove_file(&f).ok();
 }
+
+#[test]
+fn calibrate_rejects_bad_input_with_exit_code_2_and_writes_nothing() {
+    let out = tmp("cal-bad");
+    let o = out.to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["calibrate", "--dim", "2", "--masses", "10,abc", "--out", o],
+            "not a number",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--masses", "10,-5", "--out", o],
+            "positive",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--masses", "10,10", "--out", o],
+            "twice",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--masses", "12", "--out", o],
+            "no experimental data",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--method", "simplex", "--out", o],
+            "unknown method",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--budget", "0", "--out", o],
+            "budget",
+        ),
+        (
+            &[
+                "calibrate",
+                "--dim",
+                "2",
+                "--bounds",
+                "s_fw=0.5:0.1",
+                "--out",
+                o,
+            ],
+            "s_fw",
+        ),
+        (
+            &["calibrate", "--dim", "2", "--fix", "sigma=3", "--out", o],
+            "unknown parameter",
+        ),
+        (
+            &[
+                "calibrate",
+                "--dim",
+                "2",
+                "--data",
+                "/nonexistent.csv",
+                "--out",
+                o,
+            ],
+            "cannot read",
+        ),
+        (
+            &[
+                "calibrate",
+                "--dim",
+                "2",
+                "--masses",
+                "10",
+                "--holdout",
+                "10",
+                "--out",
+                o,
+            ],
+            "held out",
+        ),
+    ];
+    for (args, needle) in cases {
+        let (code, _, err) = dropcal(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}
+
+#[test]
+fn a_tiny_calibration_runs_and_resumes_from_its_store() {
+    let out = tmp("cal-ok");
+    let o = out.to_str().unwrap();
+    let args = [
+        "calibrate",
+        "--dim",
+        "2",
+        "--masses",
+        "10,30",
+        "--budget",
+        "2",
+        "--set",
+        "run.t_end=0.005",
+        "--out",
+        o,
+    ];
+    let (code, stdout, err) = dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("4 simulations run, 0 taken from the store"),
+        "{stdout}"
+    );
+    for f in ["best.toml", "evaluations.csv", "summary.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let rows = std::fs::read_to_string(out.join("evaluations.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 3, "header and two evaluations");
+    // best.toml is a simulate config
+    let (code, _, err) = dropcal(&[
+        "simulate",
+        "--config",
+        out.join("best.toml").to_str().unwrap(),
+        "--mass",
+        "10",
+        "--steps",
+        "5",
+        "--out",
+        out.join("sim").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // the same command again simulates nothing
+    let (code, stdout, err) = dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("0 simulations run, 4 taken from the store"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
