@@ -6,9 +6,12 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dropcal::config::Config;
 use dropcal::run;
 
+/// The thesis's table in 2D; in 3D the hand-found set (the thesis's c = 8 m/s blows up at 30 mg).
 fn scene_config(dim: usize, mass: f64) -> Config {
     let sets = vec![format!("scene.mass_mg={mass:?}")];
-    Config::resolve(Some(dim), None, &sets).expect("valid bench config")
+    let hand = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hand-3d.toml"));
+    let file = (dim == 3).then_some(hand);
+    Config::resolve(Some(dim), file, &sets).expect("valid bench config")
 }
 
 fn bench_dim<const D: usize>(c: &mut Criterion, mass: f64) {

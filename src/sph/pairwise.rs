@@ -72,31 +72,29 @@ impl SUnit {
     }
 }
 
-/// cos(πq/2) for q in [0, 1] by its Taylor series in x = πq/2 to x²⁰ (error below 4e-15), a
-/// few times faster than the library cosine in the pair loop.
+/// cos(πq/2) for q in [0, 1] by its Taylor series in x = πq/2 to x¹⁶ (error below 1e-12),
+/// evaluated in Estrin's scheme: a few times faster than the library cosine in the pair loop.
 #[inline(always)]
 pub fn cos_half_pi(q: f64) -> f64 {
-    let x = 0.5 * PI * q;
-    let y = x * x;
-    // 1 − y/2! + y²/4! − … + y¹⁰/20!, in Horner form
-    const C: [f64; 11] = {
-        let mut c = [0.0; 11];
+    // (−1)ᵏ/(2k)! for k = 0..8
+    const C: [f64; 9] = {
+        let mut c = [0.0; 9];
         let mut k = 0;
         let mut f = 1.0;
-        while k < 11 {
+        while k < 9 {
             c[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
             f *= ((2 * k + 1) * (2 * k + 2)) as f64;
             k += 1;
         }
         c
     };
-    let mut s = C[10];
-    let mut k = 10;
-    while k > 0 {
-        k -= 1;
-        s = s * y + C[k];
-    }
-    s
+    let x = 0.5 * PI * q;
+    let y = x * x;
+    let y2 = y * y;
+    let y4 = y2 * y2;
+    let lo = (C[0] + C[1] * y) + y2 * (C[2] + C[3] * y);
+    let hi = (C[4] + C[5] * y) + y2 * (C[6] + C[7] * y);
+    lo + y4 * (hi + y4 * C[8])
 }
 
 /// Fᵢⱼ/s as a vector from the pair's separation `rij = rᵢ − rⱼ` and distance `r`:
@@ -122,13 +120,13 @@ mod tests {
     #[test]
     fn profiles_follow_their_formulas() {
         assert!((Profile::Thesis.f(0.0) - 1.0).abs() < 1e-15);
-        assert!(Profile::Thesis.f(1.0).abs() < 1e-15);
+        assert!(Profile::Thesis.f(1.0).abs() < 1e-12);
         assert_eq!(Profile::Thesis.f(1.01), 0.0);
         assert!((Profile::Thesis.f(0.5) - (PI / 4.0).cos()).abs() < 1e-15);
         // TM: repulsive at short range, attractive at long range
         assert!(Profile::Tartakovsky.f(0.1) < 0.0);
         assert!(Profile::Tartakovsky.f(0.6) > 0.0);
-        assert!(Profile::Tartakovsky.f(1.0 / 3.0).abs() < 1e-15);
+        assert!(Profile::Tartakovsky.f(1.0 / 3.0).abs() < 1e-12);
         assert_eq!(Profile::Tartakovsky.f(1.2), 0.0);
     }
 
@@ -159,11 +157,11 @@ mod tests {
         for i in 0..=10_000 {
             let q = i as f64 / 10_000.0;
             assert!(
-                (cos_half_pi(q) - (0.5 * PI * q).cos()).abs() < 4e-15,
+                (cos_half_pi(q) - (0.5 * PI * q).cos()).abs() < 1e-12,
                 "q={q}"
             );
             assert!(
-                (Profile::Tartakovsky.f(q) + (1.5 * PI * q).cos()).abs() < 2e-14,
+                (Profile::Tartakovsky.f(q) + (1.5 * PI * q).cos()).abs() < 1e-11,
                 "q={q}"
             );
         }

@@ -557,11 +557,12 @@ impl<const D: usize> Simulation<D> {
                             let vr = dot(&sub(vi, &vel[j]), &rij);
                             coef += visc.pi(vr, r * r, rhoi, rho[j]);
                         }
-                        let mut s = -m * coef * k.grad_factor(r);
+                        // pressure and viscosity along ∇W = (dW/dr)/r·rᵢⱼ, cohesion along −rᵢⱼ/r
+                        let mut s = -m * coef * k.dw_dr(r);
                         if COHESION {
-                            s -= k_ff * profile.f(r * inv_h) / r;
+                            s -= k_ff * profile.f(r * inv_h);
                         }
-                        axpy(&mut sum, s, &rij);
+                        axpy(&mut sum, s / r, &rij);
                     }
                     *a = sum;
                 }
@@ -606,12 +607,12 @@ impl<const D: usize> Simulation<D> {
                         if VISC {
                             coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
                         }
-                        let mut s = -mw * coef * k.grad_factor(r);
+                        let mut s = -mw * coef * k.dw_dr(r);
                         if adhesion {
                             let kk = if wall.wet[j] { k_fw } else { k_fn };
-                            s -= kk * profile.f(r * inv_h) / r;
+                            s -= kk * profile.f(r * inv_h);
                         }
-                        axpy(a, s, &rij);
+                        axpy(a, s / r, &rij);
                     }
                 }
             });
