@@ -440,29 +440,43 @@ fn fit_at_wall(sel: &[[f64; 2]], xw: f64, liquid_dir: f64) -> Option<(f64, f64, 
 mod tests {
     use super::*;
 
+    /// Centre (on the wall normal) and radius of a circle through (0, ±l/2) meeting the wall
+    /// x = 0 at `theta` degrees through the liquid.
+    fn cap(theta: f64, l: f64) -> (f64, f64) {
+        let t = theta.to_radians();
+        let r = 0.5 * l / t.sin();
+        (-r * t.cos(), r)
+    }
+
+    /// A sub-lattice offset from the seed, so contact points fall anywhere between lattice rows.
+    fn sub_lattice_offset(seed: u64) -> f64 {
+        ((seed.wrapping_mul(2654435761) >> 8) % 1000) as f64 / 1000.0
+    }
+
+    /// A small seeded generator of uniform numbers in [−½, ½).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn centred(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// A 2D droplet on the wall x = 0 whose lower part is a circular cap with angle `ta` and
     /// upper part one with angle `tr`, both through the contact points (0, ∓L/2), filled on a
     /// lattice of spacing 1 with `n` particles along the contact length L, with noise `noise`.
     pub fn synthetic_2d(ta: f64, tr: f64, n: usize, noise: f64, seed: u64) -> Vec<[f64; 2]> {
-        // a sub-lattice offset of the shape, from the seed, so contact points fall anywhere
-        // between lattice rows
-        let zoff = ((seed.wrapping_mul(2654435761) >> 8) % 1000) as f64 / 1000.0;
+        let zoff = sub_lattice_offset(seed);
         let l = n as f64;
-        let circle = |t: f64| {
-            let t = t.to_radians();
-            let r = 0.5 * l / t.sin();
-            (-r * t.cos(), r)
-        };
-        let (ca, ra) = circle(ta);
-        let (cr, rr) = circle(tr);
+        let (ca, ra) = cap(ta, l);
+        let (cr, rr) = cap(tr, l);
         let reach = ra.max(rr) * 2.0 + 2.0;
-        let mut s = seed;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = Lcg(seed);
+        let mut rnd = || rng.centred();
         let mut pts = Vec::new();
         let m = reach.ceil() as i64;
         for i in 0..m {
@@ -507,22 +521,12 @@ mod tests {
     /// rotationally symmetric about the wall normal through the origin.
     pub fn synthetic_3d(ta: f64, tr: f64, n: usize, noise: f64, seed: u64) -> Vec<[f64; 3]> {
         let l = n as f64;
-        let sphere = |t: f64| {
-            let t = t.to_radians();
-            let r = 0.5 * l / t.sin();
-            (-r * t.cos(), r)
-        };
-        let (ca, ra) = sphere(ta);
-        let (cr, rr) = sphere(tr);
+        let (ca, ra) = cap(ta, l);
+        let (cr, rr) = cap(tr, l);
         let reach = ra.max(rr) * 2.0 + 2.0;
-        let off = ((seed.wrapping_mul(2654435761) >> 8) % 1000) as f64 / 1000.0;
-        let mut s = seed;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let off = sub_lattice_offset(seed);
+        let mut rng = Lcg(seed);
+        let mut rnd = || rng.centred();
         let m = reach.ceil() as i64;
         let mut pts = Vec::new();
         for i in 0..m {

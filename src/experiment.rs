@@ -43,9 +43,7 @@ pub fn load(path: &Path) -> Result<Vec<Observation>, DataError> {
         path: p.clone(),
         source: e,
     })?;
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut rdr = crate::output::csv_reader(&text);
     let header = rdr
         .headers()
         .map_err(|_| DataError::Header { path: p.clone() })?

@@ -127,6 +127,13 @@ pub enum ReadError {
     },
 }
 
+/// A CSV reader over `text` that trims fields: the one way this tool reads its CSV inputs.
+pub fn csv_reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes())
+}
+
 /// Fluid positions from a particle CSV (SPEC format): the dimension comes from the header
 /// (`x,y` is 2D, `x,y,z` is 3D); rows whose `kind` column says `wall` are skipped.
 pub fn read_fluid_positions(path: &Path) -> Result<(usize, Vec<Vec<f64>>), ReadError> {
@@ -135,9 +142,7 @@ pub fn read_fluid_positions(path: &Path) -> Result<(usize, Vec<Vec<f64>>), ReadE
         path: p.clone(),
         source: e,
     })?;
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut rdr = csv_reader(&text);
     let header = rdr
         .headers()
         .map_err(|e| ReadError::Header {
