@@ -107,14 +107,7 @@ pub enum MeasureError {
 
 /// Median nearest-neighbour distance.
 pub fn spacing<const D: usize>(pts: &[[f64; D]]) -> f64 {
-    let mut lo = [f64::INFINITY; D];
-    let mut hi = [f64::NEG_INFINITY; D];
-    for p in pts {
-        for d in 0..D {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
+    let (lo, hi) = crate::sph::vector::bounds(pts);
     let vol: f64 = (0..D).map(|d| (hi[d] - lo[d]).max(1e-12)).product();
     let guess = (vol / pts.len() as f64).powf(1.0 / D as f64);
     let mut radius = 2.0 * guess;

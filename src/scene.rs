@@ -168,14 +168,7 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             }
         }
     }
-    let mut lo = [f64::INFINITY; D];
-    let mut hi = [f64::NEG_INFINITY; D];
-    for p in &fluid {
-        for d in 0..D {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
+    let (lo, hi) = crate::sph::vector::bounds(&fluid);
     let margin = cfg.run.domain_margin_m;
     let w = &cfg.wall;
     let (wall, limits) = if w.enabled {

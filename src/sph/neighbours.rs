@@ -11,7 +11,7 @@
 //! particle has moved more than skin/2 since the last build; each step filters them into the
 //! [`PairList`]s of pairs within h, which the physics passes read (they never search).
 
-use super::vector::{Vector, norm2, sub};
+use super::vector::{Vector, bounds, norm2, sub};
 use rayon::prelude::*;
 
 /// Particles handled together by one task in the parallel passes.
@@ -57,18 +57,11 @@ impl<const D: usize> CellGrid<D> {
 
     /// Rebuild in place, reusing the allocations.
     pub fn rebuild(&mut self, points: &[Vector<D>], cell: f64) {
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for p in points {
-            for d in 0..D {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
-        if points.is_empty() {
-            lo = [0.0; D];
-            hi = [0.0; D];
-        }
+        let (lo, hi) = if points.is_empty() {
+            ([0.0; D], [0.0; D])
+        } else {
+            bounds(points)
+        };
         self.inv_cell = 1.0 / cell;
         let mut n_cells = 1usize;
         for d in 0..D {

@@ -34,3 +34,17 @@ pub fn axpy<const D: usize>(a: &mut Vector<D>, s: f64, b: &Vector<D>) {
 pub fn is_finite<const D: usize>(a: &Vector<D>) -> bool {
     a.iter().all(|x| x.is_finite())
 }
+
+/// The axis-aligned bounding box (lowest and highest coordinate on each axis) of a point set;
+/// infinite and empty for no points.
+pub fn bounds<const D: usize>(pts: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
+    for p in pts {
+        for d in 0..D {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    (lo, hi)
+}

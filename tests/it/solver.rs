@@ -23,12 +23,12 @@ fn interior_lattice_particles_read_exactly_rho0() {
         );
         let (interior, worst) = match dim {
             2 => {
-                let (sim, info) = run::setup::<2>(&c).unwrap();
-                interior_error(&sim.fluid.pos, &sim.fluid.rho, info.dx, c.sph.h)
+                let (sim, _) = run::setup::<2>(&c).unwrap();
+                interior_error(&sim.fluid.pos, &sim.fluid.rho, c.sph.h)
             }
             _ => {
-                let (sim, info) = run::setup::<3>(&c).unwrap();
-                interior_error(&sim.fluid.pos, &sim.fluid.rho, info.dx, c.sph.h)
+                let (sim, _) = run::setup::<3>(&c).unwrap();
+                interior_error(&sim.fluid.pos, &sim.fluid.rho, c.sph.h)
             }
         };
         assert!(interior > 10, "{dim}D: only {interior} interior particles");
@@ -37,16 +37,8 @@ fn interior_lattice_particles_read_exactly_rho0() {
 }
 
 /// (count, max |ρ/ρ₀ − 1|) over particles at least h inside the block.
-fn interior_error<const D: usize>(pos: &[[f64; D]], rho: &[f64], dx: f64, h: f64) -> (usize, f64) {
-    let mut lo = [f64::INFINITY; D];
-    let mut hi = [f64::NEG_INFINITY; D];
-    for p in pos {
-        for d in 0..D {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let _ = dx;
+fn interior_error<const D: usize>(pos: &[[f64; D]], rho: &[f64], h: f64) -> (usize, f64) {
+    let (lo, hi) = dropcal::sph::vector::bounds(pos);
     let mut n = 0;
     let mut worst: f64 = 0.0;
     for (p, r) in pos.iter().zip(rho) {
