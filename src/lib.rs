@@ -14,5 +14,6 @@ pub mod scene;
 pub mod sph;
 pub mod status;
 
-/// The code version written into every result.
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+/// The code version written into every result and part of every stored simulation's key: the
+/// package version and the git commit it was built from (`-dirty` with uncommitted changes).
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("DROPCAL_COMMIT"));
