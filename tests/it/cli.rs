@@ -354,3 +354,33 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
     );
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
+    let out = tmp("cal-hold");
+    let args = [
+        "calibrate",
+        "--dim",
+        "2",
+        "--masses",
+        "10,30",
+        "--holdout",
+        "30",
+        "--budget",
+        "1",
+        "--set",
+        "run.t_end=0.005",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, stdout, err) = dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("held out [30.0] mg"), "{stdout}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["fitted_masses_mg"], serde_json::json!([10.0]));
+    assert_eq!(s["holdout_outcomes"].as_array().unwrap().len(), 1);
+    assert_eq!(s["holdout_outcomes"][0]["mass_mg"], 30.0);
+    assert_eq!(s["best_outcomes"].as_array().unwrap().len(), 1);
+    std::fs::remove_dir_all(&out).ok();
+}
