@@ -342,7 +342,18 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             &calibrate::evaluations_csv(&log_csv, &fit_for_log),
         );
         let el = started.elapsed().as_secs_f64();
-        let eta = el / e.index as f64 * (budget - e.index) as f64;
+        // from the evaluations that simulated (those taken from the store cost nothing)
+        let ran: Vec<f64> = log_csv
+            .iter()
+            .map(|x| x.wall_time_s)
+            .filter(|t| *t > 1.0)
+            .collect();
+        let per = if ran.is_empty() {
+            0.0
+        } else {
+            ran.iter().sum::<f64>() / ran.len() as f64
+        };
+        let eta = per * (budget - e.index) as f64;
         let line = format!(
             "eval {}/{budget}: s_ff={:.4e} s_fw={:.4e} s_fn={:.4e} c={:.2} → J={:.3} (θR {:.2} %, θA {:.2} %, {} wrong status, {} failed); best J={:.3}; {el:.0} s elapsed, ≤{eta:.0} s to go",
             e.index,
