@@ -34,6 +34,24 @@ enum Command {
     Measure(MeasureArgs),
     /// Fit s_ff, s_fw, s_fn and c so the simulated angles and statuses match the experiment.
     Calibrate(CalibrateArgs),
+    /// Regenerate the tables of a calibration from its saved results (no simulation).
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// a calibration's output folder (with its summary.json)
+    #[arg(long)]
+    from: PathBuf,
+    /// where to write [default: FROM/report]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// the experiment CSV
+    #[arg(long, default_value = "data/experiment.csv")]
+    data: PathBuf,
+    /// the thesis's results CSV
+    #[arg(long, default_value = "data/thesis_results.csv")]
+    thesis: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -132,6 +150,13 @@ pub fn main() -> ExitCode {
         Command::Simulate(a) => simulate(a),
         Command::Measure(a) => measure(a),
         Command::Calibrate(a) => calibrate(a),
+        Command::Report(a) => match report(&a) {
+            Ok(path) => {
+                println!("report in {}", path.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => input_error(e),
+        },
     }
 }
 
@@ -200,6 +225,47 @@ fn measure(a: MeasureArgs) -> ExitCode {
         );
     }
     ExitCode::SUCCESS
+}
+
+/// The tables of a calibration folder, from its `summary.json` alone.
+fn report(a: &ReportArgs) -> Result<PathBuf, String> {
+    let path = a.from.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "no results in {}: cannot read {} ({e})",
+            a.from.display(),
+            path.display()
+        )
+    })?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON ({e})", path.display()))?;
+    let parse = |key: &str| -> Result<Vec<calibrate::objective::SimOutcome>, String> {
+        serde_json::from_value(v.get(key).cloned().ok_or_else(|| {
+            format!(
+                "{}: no `{key}`: not a calibration result, or from an older format",
+                path.display()
+            )
+        })?)
+        .map_err(|e| {
+            format!(
+                "{}: `{key}` is in an older or unknown format ({e})",
+                path.display()
+            )
+        })
+    };
+    let dim = v
+        .get("dim")
+        .and_then(|d| d.as_u64())
+        .ok_or_else(|| format!("{}: no `dim`: not a calibration result", path.display()))?
+        as usize;
+    let fitted = parse("best_outcomes")?;
+    let held = parse("holdout_outcomes")?;
+    let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
+    let thesis = dropcal::report::thesis::load(&a.thesis, dim)?;
+    let out = a.out.clone().unwrap_or_else(|| a.from.join("report"));
+    dropcal::report::write_tables(&out, dim, &fitted, &held, &obs, &thesis)
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(out.join("report.md"))
 }
 
 /// A comma-separated list of distinct positive masses.
@@ -431,6 +497,22 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             .expect("serialises")
             .as_bytes(),
     )?;
+    // the tables from what was just saved, as `dropcal report --from DIR` regenerates them
+    let thesis_csv = a.data.with_file_name("thesis_results.csv");
+    match dropcal::report::thesis::load(&thesis_csv, dim) {
+        Ok(th) => {
+            dropcal::report::write_tables(
+                &out.join("report"),
+                dim,
+                &cal.best.outcomes,
+                &held,
+                &obs,
+                &th,
+            )
+            .map_err(|e| format!("{}: {e}", out.join("report").display()))?;
+        }
+        Err(e) => eprintln!("warning: no report tables: {e}"),
+    }
     let b = &cal.best;
     println!(
         "best of {} evaluations (reached at {}): s_ff={:.5e} s_fw={:.5e} s_fn={:.5e} c={:.3} m/s",

@@ -384,3 +384,55 @@ fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
     assert_eq!(s["best_outcomes"].as_array().unwrap().len(), 1);
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
+    let out = tmp("rep");
+    let o = out.to_str().unwrap();
+    let (code, _, err) = dropcal(&[
+        "calibrate",
+        "--dim",
+        "2",
+        "--masses",
+        "10,30",
+        "--holdout",
+        "30",
+        "--budget",
+        "1",
+        "--set",
+        "run.t_end=0.005",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let first = std::fs::read(out.join("report/report.md")).unwrap();
+    let text = String::from_utf8_lossy(&first);
+    assert!(text.contains("### Receding angle θR") && text.contains("Held-out masses"));
+    assert!(text.contains("| 10 | 68°38′ |"), "{text}");
+    for f in [
+        "status.csv",
+        "receding.csv",
+        "advancing.csv",
+        "holdout_receding.csv",
+    ] {
+        assert!(
+            std::fs::metadata(out.join("report").join(f)).unwrap().len() > 0,
+            "{f}"
+        );
+    }
+    let (code, _, err) = dropcal(&["report", "--from", o]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read(out.join("report/report.md")).unwrap(),
+        first,
+        "regenerated report differs"
+    );
+    let (code, _, err) = dropcal(&["report", "--from", "/nonexistent"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no results in"), "{err}");
+    std::fs::write(out.join("summary.json"), "{\"dim\": 2}").unwrap();
+    let (code, _, err) = dropcal(&["report", "--from", o]);
+    assert_eq!(code, 2);
+    assert!(err.contains("older format"), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+}
