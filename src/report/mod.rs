@@ -2,6 +2,7 @@
 //! the CSV), relative deviations, means, and the thesis's own numbers beside ours with every
 //! printed deviation recomputed from its angles. Knows nothing of the solver.
 
+pub mod plot;
 pub mod table;
 pub mod thesis;
 
@@ -59,7 +60,73 @@ pub fn write_tables(
             md += &format!("| {m} | {a} | {p:.2} | {r:.2} |\n");
         }
     }
-    md += "\nFigures (angle against mass and time, side views) are not generated yet.\n";
+    // θR and θA against mass: experiment, this run, the thesis
+    let mut all: Vec<&SimOutcome> = fitted.iter().chain(held_out).collect();
+    all.sort_by(|a, b| a.mass_mg.total_cmp(&b.mass_mg));
+    for (angle, stem, title) in [
+        (Angle::Receding, "receding_vs_mass", "Receding angle θR"),
+        (Angle::Advancing, "advancing_vs_mass", "Advancing angle θA"),
+    ] {
+        let pick = |o: &SimOutcome| match angle {
+            Angle::Receding => o.receding_deg.map(|v| (o.mass_mg, v, o.receding_err_deg)),
+            Angle::Advancing => o.advancing_deg.map(|v| (o.mass_mg, v, o.advancing_err_deg)),
+        };
+        let exp: Vec<(f64, f64, Option<f64>)> = obs
+            .iter()
+            .map(|e| {
+                (
+                    e.mass_mg,
+                    if angle == Angle::Receding {
+                        e.receding_deg
+                    } else {
+                        e.advancing_deg
+                    },
+                    None,
+                )
+            })
+            .collect();
+        let th: Vec<(f64, f64, Option<f64>)> = thesis
+            .iter()
+            .filter_map(|t| {
+                if angle == Angle::Receding {
+                    t.receding_deg
+                } else {
+                    t.advancing_deg
+                }
+                .map(|v| (t.mass_mg, v, None))
+            })
+            .filter(|p| !(p.0 == 20.0 && dim == 3 && angle == Angle::Advancing))
+            .collect();
+        let series = [
+            plot::Series {
+                label: "experiment (Zhuang et al.)",
+                points: exp,
+                color: plotters::style::RGBColor(20, 20, 20),
+                line: true,
+            },
+            plot::Series {
+                label: "this run",
+                points: all.iter().filter_map(|o| pick(o)).collect(),
+                color: plotters::style::RGBColor(31, 119, 180),
+                line: false,
+            },
+            plot::Series {
+                label: "thesis",
+                points: th,
+                color: plotters::style::RGBColor(214, 39, 40),
+                line: true,
+            },
+        ];
+        plot::angle_vs_mass(
+            &out.join(stem),
+            &format!("{title} against mass, {dim}D"),
+            &series,
+        )
+        .map_err(std::io::Error::other)?;
+        md += &format!("\n![{title} against mass]({stem}.png)\n");
+    }
+    md += "\n(3D θA of the thesis at 20 mg, printed 43°30′, is a typo and left out of the figure.) \
+           Figures of angle against time and side views are not generated yet.\n";
     write_atomic(&out.join("report.md"), md.as_bytes())?;
     Ok(md)
 }

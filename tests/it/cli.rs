@@ -414,18 +414,28 @@ fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
         "receding.csv",
         "advancing.csv",
         "holdout_receding.csv",
+        "receding_vs_mass.png",
+        "receding_vs_mass.svg",
+        "advancing_vs_mass.png",
+        "advancing_vs_mass.svg",
     ] {
         assert!(
             std::fs::metadata(out.join("report").join(f)).unwrap().len() > 0,
             "{f}"
         );
     }
+    let png = std::fs::read(out.join("report/receding_vs_mass.png")).unwrap();
     let (code, _, err) = dropcal(&["report", "--from", o]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(
         std::fs::read(out.join("report/report.md")).unwrap(),
         first,
         "regenerated report differs"
+    );
+    assert_eq!(
+        std::fs::read(out.join("report/receding_vs_mass.png")).unwrap(),
+        png,
+        "regenerated figure differs"
     );
     let (code, _, err) = dropcal(&["report", "--from", "/nonexistent"]);
     assert_eq!(code, 2);
