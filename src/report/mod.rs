@@ -60,12 +60,26 @@ pub fn write_tables(
             md += &format!("| {m} | {a} | {p:.2} | {r:.2} |\n");
         }
     }
-    // θR and θA against mass: experiment, this run, the thesis
+    // θR and θA against mass: experiment, this run, the thesis without its misprinted angles
+    let misprinted: Vec<_> = flags
+        .iter()
+        .filter(|f| (f.2 - f.3).abs() > thesis::MISPRINT_PP)
+        .collect();
     let mut all: Vec<&SimOutcome> = fitted.iter().chain(held_out).collect();
     all.sort_by(|a, b| a.mass_mg.total_cmp(&b.mass_mg));
-    for (angle, stem, title) in [
-        (Angle::Receding, "receding_vs_mass", "Receding angle θR"),
-        (Angle::Advancing, "advancing_vs_mass", "Advancing angle θA"),
+    for (angle, name, stem, title) in [
+        (
+            Angle::Receding,
+            "receding",
+            "receding_vs_mass",
+            "Receding angle θR",
+        ),
+        (
+            Angle::Advancing,
+            "advancing",
+            "advancing_vs_mass",
+            "Advancing angle θA",
+        ),
     ] {
         let pick = |o: &SimOutcome| match angle {
             Angle::Receding => o.receding_deg.map(|v| (o.mass_mg, v, o.receding_err_deg)),
@@ -95,7 +109,11 @@ pub fn write_tables(
                 }
                 .map(|v| (t.mass_mg, v, None))
             })
-            .filter(|p| !(p.0 == 20.0 && dim == 3 && angle == Angle::Advancing))
+            .filter(|p| {
+                !misprinted
+                    .iter()
+                    .any(|(m, a, _, _)| *m == p.0 && *a == name)
+            })
             .collect();
         let series = [
             plot::Series {
@@ -125,8 +143,13 @@ pub fn write_tables(
         .map_err(std::io::Error::other)?;
         md += &format!("\n![{title} against mass]({stem}.png)\n");
     }
-    md += "\n(3D θA of the thesis at 20 mg, printed 43°30′, is a typo and left out of the figure.) \
-           Figures of angle against time and side views are not generated yet.\n";
+    for (m, a, p, r) in &misprinted {
+        md += &format!(
+            "\nThe thesis's {a} angle at {m} mg is left out of the figure: its printed deviation {p:.2} % is {:.1} points from the {r:.2} % its printed angle gives, so the angle is misprinted.\n",
+            (p - r).abs()
+        );
+    }
+    md += "\nFigures of angle against time and side views are not generated yet.\n";
     write_atomic(&out.join("report.md"), md.as_bytes())?;
     Ok(md)
 }

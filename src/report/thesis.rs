@@ -10,6 +10,11 @@ use std::path::Path;
 /// at most about 0.03 points at these angles.
 pub const PRINT_TOLERANCE_PP: f64 = 0.05;
 
+/// A printed deviation this far (percentage points) from the one its printed angle gives means the
+/// angle itself is misprinted (3D θA at 20 mg: 43°30′ beside a printed 4.41 %); such an angle is
+/// left out of the figures.
+pub const MISPRINT_PP: f64 = 5.0;
+
 /// One row of the thesis's results.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThesisRow {
