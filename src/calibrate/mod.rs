@@ -173,17 +173,7 @@ impl Simulator for SphSimulator {
                 instability: s.instability.map(|i| i.to_string()),
                 wall_time_s: started.elapsed().as_secs_f64(),
             },
-            Err(e) => SimOutcome {
-                mass_mg,
-                stable: false,
-                receding_deg: None,
-                advancing_deg: None,
-                receding_err_deg: None,
-                advancing_err_deg: None,
-                status: None,
-                instability: Some(e.to_string()),
-                wall_time_s: started.elapsed().as_secs_f64(),
-            },
+            Err(e) => SimOutcome::failed(mass_mg, e.to_string(), started.elapsed().as_secs_f64()),
         };
         self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         // a store that cannot be written costs a rerun later, never this result

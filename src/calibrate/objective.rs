@@ -33,6 +33,23 @@ pub struct SimOutcome {
     pub wall_time_s: f64,
 }
 
+impl SimOutcome {
+    /// A run that produced no result (it could not start, or its results could not be read).
+    pub fn failed(mass_mg: f64, reason: String, wall_time_s: f64) -> Self {
+        SimOutcome {
+            mass_mg,
+            stable: false,
+            receding_deg: None,
+            advancing_deg: None,
+            receding_err_deg: None,
+            advancing_err_deg: None,
+            status: None,
+            instability: Some(reason),
+            wall_time_s,
+        }
+    }
+}
+
 /// The parts of the objective.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Objective {
