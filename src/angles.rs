@@ -151,6 +151,13 @@ pub fn measure<const D: usize>(
     if pts.len() < 20 {
         return Err(MeasureError::TooFewParticles(pts.len()));
     }
+    let (profile, delta) = profile(pts, opts);
+    measure_profile(&profile, delta, opts)
+}
+
+/// The side-view profile (x, up) that [`measure`] fits, and the particle spacing Δ: the points
+/// themselves in 2D, the mid-plane slab of width `slab_width`·Δ in 3D.
+pub fn profile<const D: usize>(pts: &[[f64; D]], opts: &MeasureOptions) -> (Vec<[f64; 2]>, f64) {
     let delta = spacing(pts);
     let profile: Vec<[f64; 2]> = if D == 3 {
         let p3: Vec<[f64; 3]> = pts.iter().map(|p| [p[0], p[1], p[D - 1]]).collect();
@@ -158,7 +165,7 @@ pub fn measure<const D: usize>(
     } else {
         pts.iter().map(|p| [p[0], p[D - 1]]).collect()
     };
-    measure_profile(&profile, delta, opts)
+    (profile, delta)
 }
 
 /// Points on the half level of the smoothed indicator of a 2D profile with spacing `delta`,

@@ -40,7 +40,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct ReportArgs {
-    /// a calibration's output folder (with its summary.json)
+    /// a calibration's or a simulation's output folder (with its summary.json)
     #[arg(long)]
     from: PathBuf,
     /// where to write [default: FROM/report]
@@ -227,44 +227,13 @@ fn measure(a: MeasureArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// The tables of a calibration folder, from its `summary.json` alone.
+/// Every table and figure of a calibration or simulation folder, from its saved results alone.
 fn report(a: &ReportArgs) -> Result<PathBuf, String> {
-    let path = a.from.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        format!(
-            "no results in {}: cannot read {} ({e})",
-            a.from.display(),
-            path.display()
-        )
-    })?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON ({e})", path.display()))?;
-    let parse = |key: &str| -> Result<Vec<calibrate::objective::SimOutcome>, String> {
-        serde_json::from_value(v.get(key).cloned().ok_or_else(|| {
-            format!(
-                "{}: no `{key}`: not a calibration result, or from an older format",
-                path.display()
-            )
-        })?)
-        .map_err(|e| {
-            format!(
-                "{}: `{key}` is in an older or unknown format ({e})",
-                path.display()
-            )
-        })
-    };
-    let dim = v
-        .get("dim")
-        .and_then(|d| d.as_u64())
-        .ok_or_else(|| format!("{}: no `dim`: not a calibration result", path.display()))?
-        as usize;
-    let fitted = parse("best_outcomes")?;
-    let held = parse("holdout_outcomes")?;
+    let res = dropcal::report::load_results(&a.from)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
-    let thesis = dropcal::report::thesis::load(&a.thesis, dim)?;
+    let thesis = dropcal::report::thesis::load(&a.thesis, res.dim)?;
     let out = a.out.clone().unwrap_or_else(|| a.from.join("report"));
-    dropcal::report::write_tables(&out, dim, &fitted, &held, &obs, &thesis)
-        .map_err(|e| format!("{}: {e}", out.display()))?;
+    dropcal::report::write_report(&out, &res, &obs, &thesis)?;
     Ok(out.join("report.md"))
 }
 
@@ -497,21 +466,31 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             .expect("serialises")
             .as_bytes(),
     )?;
-    // the tables from what was just saved, as `dropcal report --from DIR` regenerates them
-    let thesis_csv = a.data.with_file_name("thesis_results.csv");
-    match dropcal::report::thesis::load(&thesis_csv, dim) {
-        Ok(th) => {
-            dropcal::report::write_tables(
-                &out.join("report"),
-                dim,
-                &cal.best.outcomes,
-                &held,
-                &obs,
-                &th,
-            )
-            .map_err(|e| format!("{}: {e}", out.join("report").display()))?;
+    // the best parameters' figure data, then the report from what was just saved, exactly as
+    // `dropcal report --from DIR` regenerates it
+    let best_dir = out.join(dropcal::report::BEST_DIR);
+    for &m in fit.iter().chain(&holdout) {
+        if let Some(d) = sim.store.get_detail(&sim.config(&cal.best.params, m)) {
+            let bytes = serde_json::to_vec(&d).expect("serialises");
+            std::fs::create_dir_all(&best_dir)
+                .and_then(|_| {
+                    dropcal::output::write_atomic(
+                        &best_dir.join(dropcal::report::detail_file(m)),
+                        &bytes,
+                    )
+                })
+                .map_err(|e| format!("{}: {e}", best_dir.display()))?;
         }
-        Err(e) => eprintln!("warning: no report tables: {e}"),
+    }
+    let report_args = ReportArgs {
+        from: out.clone(),
+        out: None,
+        data: a.data.clone(),
+        thesis: a.data.with_file_name("thesis_results.csv"),
+    };
+    match report(&report_args) {
+        Ok(md) => eprintln!("report: {}", md.display()),
+        Err(e) => eprintln!("warning: no report: {e}"),
     }
     let b = &cal.best;
     println!(

@@ -5,6 +5,7 @@
 use crate::angles::{self, Angles, MeasureError, MeasureOptions};
 use crate::config::{Config, ConfigError};
 use crate::output::{self, ParticleRow};
+use crate::report::detail::{AngleSample, Detail, Tangent};
 use crate::scene;
 use crate::sph::eos::Tait;
 use crate::sph::integrate;
@@ -233,6 +234,53 @@ pub fn measure_angles<const D: usize>(
         ..Default::default()
     };
     angles::measure::<D>(&sim.fluid.pos, &opts)
+}
+
+/// The data of the time and side-view figures of a finished run (see [`Detail`]).
+pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
+    let cfg = &res.config;
+    let opts = MeasureOptions {
+        slab_width: cfg.measure.slab_width_dx,
+        ..Default::default()
+    };
+    let pos = &res.sim.fluid.pos;
+    let side = if pos.len() >= 2 {
+        angles::profile::<D>(pos, &opts).0
+    } else {
+        Vec::new()
+    };
+    let end = res
+        .summary
+        .stable
+        .then(|| angles::measure::<D>(pos, &opts).ok())
+        .flatten();
+    let tangent = |a: &angles::ContactAngle| Tangent {
+        deg: a.deg,
+        err_deg: a.err_deg,
+        contact_m: a.contact_m,
+    };
+    Detail {
+        dim: D,
+        mass_mg: cfg.scene.mass_mg,
+        t_gravity_s: cfg.run.t_gravity,
+        t_window_s: (cfg.run.t_end * (1.0 - cfg.measure.angle_window)).min(res.sim.time()),
+        t_end_s: res.sim.time(),
+        wall_x_m: opts.wall_x,
+        series: res
+            .samples
+            .iter()
+            .map(|s| AngleSample {
+                t_s: s.t,
+                receding_deg: s.receding_deg,
+                receding_err_deg: s.receding_err_deg,
+                advancing_deg: s.advancing_deg,
+                advancing_err_deg: s.advancing_err_deg,
+            })
+            .collect(),
+        side,
+        receding: end.as_ref().map(|a| tangent(&a.receding)),
+        advancing: end.as_ref().map(|a| tangent(&a.advancing)),
+    }
 }
 
 /// Diagnostics of the current state, with the angles when `with_angles`.
@@ -509,6 +557,10 @@ pub fn write_outputs<const D: usize>(dir: &Path, res: &RunResult<D>) -> std::io:
     output::write_atomic(
         &dir.join("timeseries.csv"),
         &timeseries_csv::<D>(&res.samples),
+    )?;
+    output::write_atomic(
+        &dir.join("detail.json"),
+        &serde_json::to_vec(&detail(res)).expect("detail serialises"),
     )?;
     output::write_atomic(
         &dir.join("particles_final.csv"),

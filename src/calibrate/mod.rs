@@ -158,21 +158,26 @@ impl Simulator for SphSimulator {
         }
         let started = Instant::now();
         let res = match cfg.scene.dim {
-            2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
-            _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
+            2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {})
+                .map(|r| (run::detail(&r), r.summary)),
+            _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {})
+                .map(|r| (run::detail(&r), r.summary)),
         };
         let outcome = match res {
-            Ok(s) => SimOutcome {
-                mass_mg,
-                stable: s.stable,
-                receding_deg: s.receding_deg,
-                advancing_deg: s.advancing_deg,
-                receding_err_deg: s.receding_err_deg,
-                advancing_err_deg: s.advancing_err_deg,
-                status: s.status_detail.map(|d| d.status),
-                instability: s.instability.map(|i| i.to_string()),
-                wall_time_s: started.elapsed().as_secs_f64(),
-            },
+            Ok((detail, s)) => {
+                let _ = self.store.put_detail(&cfg, &detail);
+                SimOutcome {
+                    mass_mg,
+                    stable: s.stable,
+                    receding_deg: s.receding_deg,
+                    advancing_deg: s.advancing_deg,
+                    receding_err_deg: s.receding_err_deg,
+                    advancing_err_deg: s.advancing_err_deg,
+                    status: s.status_detail.map(|d| d.status),
+                    instability: s.instability.map(|i| i.to_string()),
+                    wall_time_s: started.elapsed().as_secs_f64(),
+                }
+            }
             Err(e) => SimOutcome::failed(mass_mg, e.to_string(), started.elapsed().as_secs_f64()),
         };
         self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);

@@ -6,6 +6,7 @@
 use super::objective::SimOutcome;
 use crate::config::Config;
 use crate::output::write_atomic;
+use crate::report::detail::Detail;
 use std::path::{Path, PathBuf};
 
 /// A folder of finished simulations.
@@ -63,13 +64,35 @@ impl Store {
         )
     }
 
+    fn detail_path(&self, cfg: &Config) -> PathBuf {
+        self.dir.join(format!("{}.detail.json", Self::key(cfg)))
+    }
+
+    /// The figures' data of a stored simulation (written before its outcome, so a stored
+    /// outcome always has it unless the disk failed in between).
+    pub fn get_detail(&self, cfg: &Config) -> Option<Detail> {
+        let text = std::fs::read_to_string(self.detail_path(cfg)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    pub fn put_detail(&self, cfg: &Config, detail: &Detail) -> std::io::Result<()> {
+        write_atomic(
+            &self.detail_path(cfg),
+            serde_json::to_string(detail)
+                .expect("serialises")
+                .as_bytes(),
+        )
+    }
+
     /// Number of stored simulations.
     pub fn len(&self) -> usize {
         std::fs::read_dir(&self.dir)
             .map(|d| {
                 d.filter(|e| {
-                    e.as_ref()
-                        .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "json"))
+                    e.as_ref().is_ok_and(|e| {
+                        e.file_name().to_string_lossy().ends_with(".json")
+                            && !e.file_name().to_string_lossy().ends_with(".detail.json")
+                    })
                 })
                 .count()
             })

@@ -2,6 +2,7 @@
 //! the CSV), relative deviations, means, and the thesis's own numbers beside ours with every
 //! printed deviation recomputed from its angles. Knows nothing of the solver.
 
+pub mod detail;
 pub mod plot;
 pub mod table;
 pub mod thesis;
@@ -9,13 +10,179 @@ pub mod thesis;
 use crate::calibrate::objective::SimOutcome;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
+use detail::Detail;
 use std::path::Path;
 use table::{Angle, angle_table, status_table};
 use thesis::{ThesisRow, erratum_flags};
 
-/// Write the status, receding and advancing tables (Markdown in `report.md`, one CSV each) and
-/// the thesis's errata into `out`; returns the Markdown. Held-out masses get tables of their own.
-pub fn write_tables(
+/// The saved results a report is made of.
+#[derive(Clone, Debug, Default)]
+pub struct Results {
+    pub dim: usize,
+    /// where they come from ("calibration" or "simulation"), for the title
+    pub kind: &'static str,
+    pub fitted: Vec<SimOutcome>,
+    pub held_out: Vec<SimOutcome>,
+    /// the time and side-view data of each mass (fitted and held out), where saved
+    pub details: Vec<Detail>,
+    /// (evaluation, objective) of a calibration
+    pub objective: Vec<(usize, f64)>,
+}
+
+/// Read a calibration folder (`summary.json` with `best_outcomes`, `best/m<mass>.json`,
+/// `evaluations.csv`) or a simulation folder (`summary.json` of `simulate`, `detail.json`).
+/// A folder without `summary.json`, or whose summary is of another or older format, is an
+/// error that says so.
+pub fn load_results(dir: &Path) -> Result<Results, String> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "no results in {}: cannot read {} ({e})",
+            dir.display(),
+            path.display()
+        )
+    })?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON ({e})", path.display()))?;
+    let dim = v
+        .get("dim")
+        .and_then(|d| d.as_u64())
+        .filter(|d| *d == 2 || *d == 3)
+        .ok_or_else(|| {
+            format!(
+                "{}: no `dim` of 2 or 3: not a dropcal result",
+                path.display()
+            )
+        })? as usize;
+    let read_detail = |p: &Path| -> Result<Option<Detail>, String> {
+        match std::fs::read_to_string(p) {
+            Ok(t) => serde_json::from_str(&t)
+                .map(Some)
+                .map_err(|e| format!("{}: older or unknown format ({e})", p.display())),
+            Err(_) => Ok(None),
+        }
+    };
+    if v.get("best_outcomes").is_some() {
+        let parse = |key: &str| -> Result<Vec<SimOutcome>, String> {
+            serde_json::from_value(v.get(key).cloned().ok_or_else(|| {
+                format!(
+                    "{}: no `{key}`: not a calibration result, or from an older format",
+                    path.display()
+                )
+            })?)
+            .map_err(|e| {
+                format!(
+                    "{}: `{key}` is in an older or unknown format ({e})",
+                    path.display()
+                )
+            })
+        };
+        let fitted = parse("best_outcomes")?;
+        let held_out = parse("holdout_outcomes")?;
+        let mut details = Vec::new();
+        for o in fitted.iter().chain(&held_out) {
+            if let Some(d) = read_detail(&dir.join(BEST_DIR).join(detail_file(o.mass_mg)))? {
+                details.push(d);
+            }
+        }
+        let objective = read_objective(&dir.join("evaluations.csv"))?;
+        Ok(Results {
+            dim,
+            kind: "calibration",
+            fitted,
+            held_out,
+            details,
+            objective,
+        })
+    } else if v.get("n_fluid").is_some() {
+        let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
+        let outcome = SimOutcome {
+            mass_mg: f("mass_mg").ok_or_else(|| format!("{}: no `mass_mg`", path.display()))?,
+            stable: v.get("stable").and_then(|x| x.as_bool()).unwrap_or(false),
+            receding_deg: f("receding_deg"),
+            advancing_deg: f("advancing_deg"),
+            receding_err_deg: f("receding_err_deg"),
+            advancing_err_deg: f("advancing_err_deg"),
+            status: v
+                .get("status")
+                .and_then(|s| serde_json::from_value(s.clone()).ok()),
+            instability: v
+                .get("instability")
+                .filter(|x| !x.is_null())
+                .map(|x| x.to_string()),
+            wall_time_s: f("wall_time_s").unwrap_or(0.0),
+        };
+        let details = read_detail(&dir.join("detail.json"))?.into_iter().collect();
+        Ok(Results {
+            dim,
+            kind: "simulation",
+            fitted: vec![outcome],
+            held_out: Vec::new(),
+            details,
+            objective: Vec::new(),
+        })
+    } else {
+        Err(format!(
+            "{}: neither a calibration's nor a simulation's summary, or from an older format",
+            path.display()
+        ))
+    }
+}
+
+/// The folder of a calibration that holds the best parameters' figure data.
+pub const BEST_DIR: &str = "best";
+
+/// The file name of one mass's figure data.
+pub fn detail_file(mass_mg: f64) -> String {
+    format!("m{mass_mg}.json")
+}
+
+/// (evaluation, objective) from a calibration's `evaluations.csv`; none if it is missing.
+fn read_objective(path: &Path) -> Result<Vec<(usize, f64)>, String> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(Vec::new());
+    };
+    let mut r = crate::output::csv_reader(&text);
+    let bad = |line: u64, e: &dyn std::fmt::Display| format!("{} line {line}: {e}", path.display());
+    let header = r.headers().map_err(|e| bad(1, &e))?.clone();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| bad(1, &format!("no `{name}` column")))
+    };
+    let (ci, cj) = (col("evaluation")?, col("objective")?);
+    let mut out = Vec::new();
+    for (k, rec) in r.records().enumerate() {
+        let line = k as u64 + 2;
+        let rec = rec.map_err(|e| bad(line, &e))?;
+        let i = rec.get(ci).and_then(|x| x.parse().ok());
+        let j = rec.get(cj).and_then(|x| x.parse().ok());
+        match (i, j) {
+            (Some(i), Some(j)) => out.push((i, j)),
+            _ => return Err(bad(line, &"evaluation or objective is not a number")),
+        }
+    }
+    Ok(out)
+}
+
+/// Write every table and figure of `res` into `out`, with `report.md` showing them in order;
+/// returns the Markdown. Nothing is simulated.
+pub fn write_report(
+    out: &Path,
+    res: &Results,
+    obs: &[Observation],
+    thesis: &[ThesisRow],
+) -> Result<String, String> {
+    let io = |e: std::io::Error| format!("{}: {e}", out.display());
+    let mut md = write_tables(out, res.dim, &res.fitted, &res.held_out, obs, thesis).map_err(io)?;
+    md += &write_figures(out, res, obs)?;
+    write_atomic(&out.join("report.md"), md.as_bytes()).map_err(io)?;
+    Ok(md)
+}
+
+/// The tables and the angle-against-mass figures, as Markdown.
+fn write_tables(
     out: &Path,
     dim: usize,
     fitted: &[SimOutcome],
@@ -149,7 +316,104 @@ pub fn write_tables(
             (p - r).abs()
         );
     }
-    md += "\nFigures of angle against time and side views are not generated yet.\n";
-    write_atomic(&out.join("report.md"), md.as_bytes())?;
     Ok(md)
+}
+
+/// The angle-against-time figures and side views of each mass, and the objective history.
+fn write_figures(out: &Path, res: &Results, obs: &[Observation]) -> Result<String, String> {
+    let mut md = String::new();
+    let mut details: Vec<&Detail> = res.details.iter().collect();
+    details.sort_by(|a, b| a.mass_mg.total_cmp(&b.mass_mg));
+    let missing: Vec<String> = res
+        .fitted
+        .iter()
+        .chain(&res.held_out)
+        .filter(|o| !details.iter().any(|d| d.mass_mg == o.mass_mg))
+        .map(|o| format!("{} mg", o.mass_mg))
+        .collect();
+    if !details.is_empty() {
+        md += "\n## Angles against time\n\nThe angles measured at every sample; the reported angle is the mean over the shaded window.\n";
+        for d in &details {
+            let m = d.mass_mg;
+            let stem = format!("angles_vs_time_m{m}");
+            let exp = obs
+                .iter()
+                .find(|e| e.mass_mg == m)
+                .map(|e| (e.receding_deg, e.advancing_deg));
+            plot::angle_vs_time(
+                &out.join(&stem),
+                &plot::AngleVsTime {
+                    title: format!("Contact angles against time, {}D, {m} mg", d.dim),
+                    detail: d,
+                    experiment: exp,
+                },
+            )?;
+            write_atomic(&out.join(format!("{stem}.csv")), &angles_csv(d))
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+            md += &format!("\n![angles against time, {m} mg]({stem}.png)\n");
+        }
+        md += "\n## Side views at the end time\n\nThe particles of the measured section (in 3D the mid-plane slab), the wall (grey) and the tangents fitted at the contact points of the end state (the reported angles are time means, so they differ from these by up to their ±).\n";
+        for d in &details {
+            let m = d.mass_mg;
+            let stem = format!("side_m{m}");
+            if d.side.is_empty() {
+                md += &format!("\nNo side view of {m} mg: no particles saved.\n");
+                continue;
+            }
+            plot::side_view(
+                &out.join(&stem),
+                &plot::SideView {
+                    title: format!("{}D, {m} mg, t = {:.3} s", d.dim, d.t_end_s),
+                    detail: d,
+                },
+            )?;
+            md += &format!("\n![side view, {m} mg]({stem}.png)\n");
+            if d.receding.is_none() {
+                md += &format!("\n(The end state of {m} mg could not be measured: no tangents.)\n");
+            }
+        }
+    }
+    if !missing.is_empty() {
+        md += &format!(
+            "\nNo angle-against-time or side-view data saved for {} (results of an older version).\n",
+            missing.join(", ")
+        );
+    }
+    if !res.objective.is_empty() {
+        plot::objective_history(
+            &out.join("objective"),
+            &plot::ObjectiveHistory {
+                title: format!("Calibration objective, {}D", res.dim),
+                points: &res.objective,
+            },
+        )?;
+        md +=
+            "\n## Objective against evaluation\n\n![objective against evaluation](objective.png)\n";
+    }
+    Ok(md)
+}
+
+/// One mass's angles against time as CSV (t_s, θR, ±, θA, ±).
+fn angles_csv(d: &Detail) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "t_s",
+        "receding_deg",
+        "receding_err_deg",
+        "advancing_deg",
+        "advancing_err_deg",
+    ])
+    .expect("in-memory");
+    let o = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
+    for s in &d.series {
+        w.write_record([
+            format!("{:.6}", s.t_s),
+            o(s.receding_deg),
+            o(s.receding_err_deg),
+            o(s.advancing_deg),
+            o(s.advancing_err_deg),
+        ])
+        .expect("in-memory");
+    }
+    w.into_inner().expect("in-memory")
 }

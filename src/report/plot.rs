@@ -1,6 +1,8 @@
 //! Figures with plotters, drawn with an embedded font (DejaVu Sans from the `dejavu` crate), so
 //! no system fonts are needed: θR and θA against mass (thesis figures 4.6, 4.7, 4.13, 4.14).
 
+use super::detail::Detail;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -28,8 +30,8 @@ pub struct Series<'a> {
     pub line: bool,
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
+fn draw_vs_mass<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
     title: &str,
     series: &[Series],
 ) -> Result<(), String>
@@ -110,20 +112,370 @@ where
     root.present().map_err(err)
 }
 
-/// Write the figure as `<stem>.png` and `<stem>.svg`.
-pub fn angle_vs_mass(stem: &Path, title: &str, series: &[Series]) -> Result<(), String> {
+/// Something drawable on any plotters backend.
+trait Figure {
+    fn size(&self) -> (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Write a figure as `<stem>.png` and `<stem>.svg`, each drawn into a temporary file first and
+/// renamed, so an interrupted report never leaves half a figure.
+fn save<F: Figure>(stem: &Path, fig: &F) -> Result<(), String> {
     register_font();
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    draw(
-        BitMapBackend::new(&png, (800, 560)).into_drawing_area(),
-        title,
-        series,
-    )?;
-    draw(
-        SVGBackend::new(&svg, (800, 560)).into_drawing_area(),
-        title,
-        series,
-    )?;
+    let dir = stem.parent().unwrap_or(Path::new("."));
+    let name = stem
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let io = |e: std::io::Error| format!("{}: {e}", stem.display());
+    let png_tmp = dir.join(format!(".{name}.tmp.png"));
+    let svg_tmp = dir.join(format!(".{name}.tmp.svg"));
+    fig.draw(BitMapBackend::new(&png_tmp, fig.size()).into_drawing_area())?;
+    fig.draw(SVGBackend::new(&svg_tmp, fig.size()).into_drawing_area())?;
+    std::fs::rename(&png_tmp, stem.with_extension("png")).map_err(io)?;
+    std::fs::rename(&svg_tmp, stem.with_extension("svg")).map_err(io)?;
     Ok(())
+}
+
+struct VsMass<'a> {
+    title: &'a str,
+    series: &'a [Series<'a>],
+}
+
+impl Figure for VsMass<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 560)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_vs_mass(root, self.title, self.series)
+    }
+}
+
+/// θR or θA against mass (figures 4.6, 4.7, 4.13, 4.14), as `<stem>.png` and `<stem>.svg`.
+pub fn angle_vs_mass(stem: &Path, title: &str, series: &[Series]) -> Result<(), String> {
+    save(stem, &VsMass { title, series })
+}
+
+const RECEDING: RGBColor = RGBColor(31, 119, 180);
+const ADVANCING: RGBColor = RGBColor(214, 39, 40);
+const GREY: RGBColor = RGBColor(120, 120, 120);
+
+/// θR and θA of one simulation against time (figures 4.15–4.19), with the experimental angles
+/// as dashed lines, gravity's switch-on and the averaging window of the reported angles.
+pub struct AngleVsTime<'a> {
+    pub title: String,
+    pub detail: &'a Detail,
+    /// experimental (θR, θA) (°), if there is data for this mass
+    pub experiment: Option<(f64, f64)>,
+}
+
+impl Figure for AngleVsTime<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 500)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let d = self.detail;
+        let ms = |t: f64| t * 1e3;
+        let pick = |r: bool| -> Vec<(f64, f64)> {
+            d.series
+                .iter()
+                .filter_map(|s| {
+                    if r { s.receding_deg } else { s.advancing_deg }.map(|a| (ms(s.t_s), a))
+                })
+                .collect()
+        };
+        let (rec, adv) = (pick(true), pick(false));
+        let mut ys: Vec<f64> = rec.iter().chain(&adv).map(|p| p.1).collect();
+        if let Some((r, a)) = self.experiment {
+            ys.extend([r, a]);
+        }
+        if ys.is_empty() {
+            return Err("no angle was measured over time".into());
+        }
+        let y0 = ys.iter().copied().fold(f64::INFINITY, f64::min);
+        let y1 = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // room above the curves for the legend
+        let (y0, y1) = ((y0 - 10.0).max(0.0), y1 + 10.0 + 0.5 * (y1 - y0 + 20.0));
+        let x1 = ms(d.t_end_s).max(1e-6);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (ms)")
+            .y_desc("contact angle (°)")
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series([Rectangle::new(
+                [(ms(d.t_window_s), y0), (x1, y1)],
+                GREY.mix(0.15).filled(),
+            )])
+            .map_err(err)?
+            .label("averaging window")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREY.mix(0.3).filled()));
+        if d.t_gravity_s > 0.0 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(ms(d.t_gravity_s), y0), (ms(d.t_gravity_s), y1)],
+                    4,
+                    4,
+                    GREY.stroke_width(1),
+                ))
+                .map_err(err)?
+                .label("gravity on")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], GREY));
+        }
+        for (pts, color, label, exp) in [
+            (&rec, RECEDING, "θR simulated", self.experiment.map(|e| e.0)),
+            (
+                &adv,
+                ADVANCING,
+                "θA simulated",
+                self.experiment.map(|e| e.1),
+            ),
+        ] {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            if let Some(e) = exp {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(0.0, e), (x1, e)],
+                        8,
+                        5,
+                        color.stroke_width(1),
+                    ))
+                    .map_err(err)?
+                    .label(format!("{} experiment", &label[..3]))
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], color.stroke_width(1))
+                    });
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// θR and θA of one simulation against time, as `<stem>.png` and `<stem>.svg`.
+pub fn angle_vs_time(stem: &Path, fig: &AngleVsTime) -> Result<(), String> {
+    save(stem, fig)
+}
+
+/// The end state's side view (figures 4.1–4.12): the particles of the measured section, the
+/// wall, and the tangents fitted at both contact points, at equal scales on both axes.
+pub struct SideView<'a> {
+    pub title: String,
+    pub detail: &'a Detail,
+}
+
+impl SideView<'_> {
+    /// Plotting ranges in mm with equal scales, and the figure's pixel size.
+    fn frame(&self) -> ((f64, f64), (f64, f64), (u32, u32)) {
+        let d = self.detail;
+        let mut x1 = d.wall_x_m;
+        let (mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in &d.side {
+            x1 = x1.max(p[0]);
+            z0 = z0.min(p[1]);
+            z1 = z1.max(p[1]);
+        }
+        if !z0.is_finite() {
+            (z0, z1) = (0.0, 1e-3);
+        }
+        let pad = 0.12 * (z1 - z0).max(x1 - d.wall_x_m).max(1e-4);
+        let xr = ((d.wall_x_m - 0.5 * pad) * 1e3, (x1 + pad) * 1e3);
+        let zr = ((z0 - pad) * 1e3, (z1 + pad) * 1e3);
+        // the plot area is about 560 px on its long side; axes and caption take ~100 px
+        let (w, h) = (xr.1 - xr.0, zr.1 - zr.0);
+        let px = 560.0 / w.max(h);
+        // a narrow droplet gets a wider range, so the caption fits and the scales stay equal
+        let min_w = 460.0 / px;
+        let xr = if w < min_w { (xr.0, xr.0 + min_w) } else { xr };
+        let w = xr.1 - xr.0;
+        let size = ((w * px) as u32 + 100, (h * px) as u32 + 110);
+        (xr, zr, size)
+    }
+}
+
+impl Figure for SideView<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.frame().2
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let d = self.detail;
+        if d.side.is_empty() {
+            return Err("no particles to draw".into());
+        }
+        let (xr, zr, _) = self.frame();
+        let angle = |t: &Option<super::detail::Tangent>| {
+            t.as_ref()
+                .map(|t| format!("{:.1}° ± {:.1}°", t.deg, t.err_deg))
+                .unwrap_or_else(|| "not measured".into())
+        };
+        let caption = format!(
+            "{}: θR = {}, θA = {}",
+            self.title,
+            angle(&d.receding),
+            angle(&d.advancing)
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(xr.0..xr.1, zr.0..zr.1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("distance from the wall (mm)")
+            .y_desc("height (mm)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let xw = d.wall_x_m * 1e3;
+        chart
+            .draw_series([Rectangle::new(
+                [(xr.0, zr.0), (xw, zr.1)],
+                GREY.mix(0.35).filled(),
+            )])
+            .map_err(err)?;
+        chart
+            .draw_series(
+                d.side
+                    .iter()
+                    .map(|p| Circle::new((p[0] * 1e3, p[1] * 1e3), 2, RECEDING.mix(0.7).filled())),
+            )
+            .map_err(err)?;
+        let length = match (&d.receding, &d.advancing) {
+            (Some(r), Some(a)) => 0.45 * (r.contact_m[1] - a.contact_m[1]).abs().max(5e-4),
+            _ => 1e-3,
+        };
+        for (t, receding) in [(&d.receding, true), (&d.advancing, false)] {
+            let Some(t) = t else { continue };
+            let e = Detail::tangent_end(t, receding, length);
+            let c = (t.contact_m[0] * 1e3, t.contact_m[1] * 1e3);
+            chart
+                .draw_series(LineSeries::new(
+                    [c, (e[0] * 1e3, e[1] * 1e3)],
+                    ADVANCING.stroke_width(2),
+                ))
+                .map_err(err)?;
+            chart
+                .draw_series([Circle::new(c, 4, ADVANCING.filled())])
+                .map_err(err)?;
+        }
+        root.present().map_err(err)
+    }
+}
+
+/// The side view of one simulation's end state, as `<stem>.png` and `<stem>.svg`.
+pub fn side_view(stem: &Path, fig: &SideView) -> Result<(), String> {
+    save(stem, fig)
+}
+
+/// The calibration's objective against evaluation number, with the best so far.
+pub struct ObjectiveHistory<'a> {
+    pub title: String,
+    /// (evaluation number, objective)
+    pub points: &'a [(usize, f64)],
+}
+
+impl Figure for ObjectiveHistory<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 500)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        if self.points.is_empty() {
+            return Err("no evaluations".into());
+        }
+        let n = self.points.iter().map(|p| p.0).max().unwrap_or(1) as f64;
+        let jmax = self.points.iter().map(|p| p.1).fold(0.0, f64::max);
+        let mut best = Vec::new();
+        let mut b = f64::INFINITY;
+        for &(i, j) in self.points {
+            b = b.min(j);
+            best.push((i as f64, b));
+        }
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.5..n + 0.5, 0.0..jmax * 1.1 + 1e-9)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("evaluation")
+            .y_desc("objective J (%)")
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(
+                self.points
+                    .iter()
+                    .map(|p| Circle::new((p.0 as f64, p.1), 4, RECEDING.filled())),
+            )
+            .map_err(err)?
+            .label("evaluation")
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, RECEDING.filled()));
+        chart
+            .draw_series(LineSeries::new(best, ADVANCING.stroke_width(2)))
+            .map_err(err)?
+            .label("best so far")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], ADVANCING.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// The objective against evaluation number, as `<stem>.png` and `<stem>.svg`.
+pub fn objective_history(stem: &Path, fig: &ObjectiveHistory) -> Result<(), String> {
+    save(stem, fig)
 }

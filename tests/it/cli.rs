@@ -386,6 +386,35 @@ fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
 }
 
 #[test]
+fn report_reads_a_simulation_folder_too() {
+    let out = tmp("rep-sim");
+    let o = out.to_str().unwrap();
+    let (code, _, err) = dropcal(&[
+        "simulate",
+        "--dim",
+        "2",
+        "--mass",
+        "10",
+        "--set",
+        "run.t_end=0.01",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = dropcal(&["report", "--from", o]);
+    assert_eq!(code, 0, "{err}");
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(md.contains("| 10 |") && md.contains("side_m10.png"), "{md}");
+    assert!(
+        std::fs::metadata(out.join("report/angles_vs_time_m10.png"))
+            .unwrap()
+            .len()
+            > 0
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
 fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
     let out = tmp("rep");
     let o = out.to_str().unwrap();
@@ -418,13 +447,26 @@ fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
         "receding_vs_mass.svg",
         "advancing_vs_mass.png",
         "advancing_vs_mass.svg",
+        "angles_vs_time_m10.png",
+        "angles_vs_time_m10.svg",
+        "angles_vs_time_m10.csv",
+        "angles_vs_time_m30.png",
+        "side_m10.png",
+        "side_m10.svg",
+        "side_m30.png",
+        "objective.png",
+        "objective.svg",
     ] {
         assert!(
             std::fs::metadata(out.join("report").join(f)).unwrap().len() > 0,
             "{f}"
         );
     }
+    assert!(text.contains("![side view, 10 mg](side_m10.png)"), "{text}");
     let png = std::fs::read(out.join("report/receding_vs_mass.png")).unwrap();
+    let side = std::fs::read(out.join("report/side_m30.svg")).unwrap();
+    // from the saved results alone: without the store of simulations
+    std::fs::remove_dir_all(out.join("store")).unwrap();
     let (code, _, err) = dropcal(&["report", "--from", o]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(
@@ -436,6 +478,11 @@ fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
         std::fs::read(out.join("report/receding_vs_mass.png")).unwrap(),
         png,
         "regenerated figure differs"
+    );
+    assert_eq!(
+        std::fs::read(out.join("report/side_m30.svg")).unwrap(),
+        side,
+        "regenerated side view differs"
     );
     let (code, _, err) = dropcal(&["report", "--from", "/nonexistent"]);
     assert_eq!(code, 2);
