@@ -18,15 +18,19 @@
 //! 4. **Contact points.** The lowest and highest contour points within Δ/2 of the wall plane.
 //!    The advancing angle θA is read at the lower one, the receding θR at the upper one.
 //! 5. **Local fit.** Contour points within a window radius W of a contact point, except those
-//!    closer to the wall than 1.5Δ (the first particle layer, where the smoothing mixes in the
-//!    mirror image), are put in their principal frame (u along the interface, v across) and
-//!    fitted with v = a + bu + cu². The fitted curve is extrapolated to the wall plane; its
+//!    closer to the wall than Δ (the first particle layer, where the smoothing mixes in the
+//!    mirror image), are fitted with a circle (algebraic fit, refined by Gauss–Newton on the
+//!    geometric distances; a straight run of points stays a line). The fitted curve is
+//!    extrapolated to the wall plane; its
 //!    tangent there, pointing into the window, makes the angle with the wall direction that
 //!    lies in the liquid (up at the bottom contact, down at the top). Angles on either side of
 //!    90° work alike, including an interface that bulges beyond its contact point.
-//! 6. **Uncertainty.** The fit is repeated over window radii W = 4Δ … 8Δ that fit within half
-//!    the contact length; the angle is their mean, its error their sample standard deviation
-//!    (with a floor of the fit's own slope error), so a difference below it is noise.
+//! 6. **Uncertainty.** The fit is repeated over window radii W = 0.3, 0.35, … 0.5 times the
+//!    contact length (at least 4Δ); the angle is their mean, its error their sample standard
+//!    deviation (with a floor of the fit's own slope error), so a difference below it is noise.
+//!    A circle is exact for the synthetic caps of the tests; a real droplet under gravity is
+//!    not a circular arc (its lower side flattens), and the end-state side views of the report
+//!    show how far the fitted tangents are from the particles there.
 //!
 //! Accuracy on synthetic caps with the exact answer (tests below; the table is printed by
 //! `cargo test --release -- --nocapture angles::tests::error_table`) is in the README.
