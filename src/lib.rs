@@ -9,6 +9,7 @@ pub mod calibrate;
 pub mod config;
 pub mod experiment;
 pub mod output;
+pub mod regress;
 pub mod report;
 pub mod run;
 pub mod scene;

@@ -14,6 +14,7 @@ pub mod store;
 
 use crate::config::Config;
 use crate::experiment::Observation;
+use crate::report::detail::Detail;
 use crate::run::{self, RunOptions};
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 use argmin::solver::neldermead::NelderMead;
@@ -156,34 +157,48 @@ impl Simulator for SphSimulator {
         if let Some(o) = self.store.get(&cfg) {
             return o;
         }
-        let started = Instant::now();
-        let res = match cfg.scene.dim {
-            2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {})
-                .map(|r| (run::detail(&r), r.summary)),
-            _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {})
-                .map(|r| (run::detail(&r), r.summary)),
-        };
-        let outcome = match res {
-            Ok((detail, s)) => {
-                let _ = self.store.put_detail(&cfg, &detail);
-                SimOutcome {
-                    mass_mg,
-                    stable: s.stable,
-                    receding_deg: s.receding_deg,
-                    advancing_deg: s.advancing_deg,
-                    receding_err_deg: s.receding_err_deg,
-                    advancing_err_deg: s.advancing_err_deg,
-                    status: s.status_detail.map(|d| d.status),
-                    instability: s.instability.map(|i| i.to_string()),
-                    wall_time_s: started.elapsed().as_secs_f64(),
-                }
-            }
-            Err(e) => SimOutcome::failed(mass_mg, e.to_string(), started.elapsed().as_secs_f64()),
-        };
+        let (outcome, detail) = simulate_config(&cfg);
         self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        // a store that cannot be written costs a rerun later, never this result
+        // a store that cannot be written costs a rerun later, never this result; the figure
+        // data goes first, so a stored outcome has it
+        if let Some(d) = &detail {
+            let _ = self.store.put_detail(&cfg, d);
+        }
         let _ = self.store.put(&cfg, &outcome);
         outcome
+    }
+}
+
+/// Simulate one resolved configuration: its outcome (a failed run is an outcome, not an error)
+/// and the data of its figures.
+pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
+    let started = Instant::now();
+    let res = match cfg.scene.dim {
+        2 => run::simulate::<2>(cfg, &RunOptions::default(), &mut |_| {})
+            .map(|r| (run::detail(&r), r.summary)),
+        _ => run::simulate::<3>(cfg, &RunOptions::default(), &mut |_| {})
+            .map(|r| (run::detail(&r), r.summary)),
+    };
+    let mass_mg = cfg.scene.mass_mg;
+    match res {
+        Ok((detail, s)) => (
+            SimOutcome {
+                mass_mg,
+                stable: s.stable,
+                receding_deg: s.receding_deg,
+                advancing_deg: s.advancing_deg,
+                receding_err_deg: s.receding_err_deg,
+                advancing_err_deg: s.advancing_err_deg,
+                status: s.status_detail.map(|d| d.status),
+                instability: s.instability.map(|i| i.to_string()),
+                wall_time_s: started.elapsed().as_secs_f64(),
+            },
+            Some(detail),
+        ),
+        Err(e) => (
+            SimOutcome::failed(mass_mg, e.to_string(), started.elapsed().as_secs_f64()),
+            None,
+        ),
     }
 }
 

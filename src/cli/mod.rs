@@ -1,5 +1,7 @@
 //! Subcommands and their arguments; all printing happens here.
 
+mod regress;
+
 use clap::{Parser, Subcommand};
 use dropcal::angles::{self, MeasureOptions};
 use dropcal::calibrate;
@@ -34,8 +36,11 @@ enum Command {
     Measure(MeasureArgs),
     /// Fit s_ff, s_fw, s_fn and c so the simulated angles and statuses match the experiment.
     Calibrate(CalibrateArgs),
-    /// Regenerate the tables of a calibration from its saved results (no simulation).
+    /// Regenerate the tables and figures of a calibration or simulation from its saved results
+    /// (no simulation), or the regression history's figure.
     Report(ReportArgs),
+    /// Re-run the reference cases and fail if the agreement with experiment got worse.
+    Regress(regress::RegressArgs),
 }
 
 #[derive(clap::Args)]
@@ -150,6 +155,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(a) => simulate(a),
         Command::Measure(a) => measure(a),
         Command::Calibrate(a) => calibrate(a),
+        Command::Regress(a) => regress::regress(a),
         Command::Report(a) => match report(&a) {
             Ok(path) => {
                 println!("report in {}", path.display());
