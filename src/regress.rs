@@ -295,6 +295,9 @@ pub fn compare(base: Option<&CaseResult>, now: &CaseResult, tolerance_pp: f64) -
                 None,
                 Verdict::New,
             ));
+            for (what, d) in [("θR", m.dev_receding_pct), ("θA", m.dev_advancing_pct)] {
+                rows.push(row(what, "–".into(), f(d), None, None, Verdict::New));
+            }
             continue;
         };
         let unstable_now = !m.stable && b.stable;
@@ -488,7 +491,7 @@ pub fn utc(unix_s: u64) -> String {
     )
 }
 
-/// (run number, case, mean θR deviation, mean θA deviation, commit) of a history file.
+/// (regress run number, case, mean θR deviation, mean θA deviation, commit) of a history file.
 pub type HistoryPoint = (usize, String, Option<f64>, Option<f64>, String);
 
 /// Read a history CSV for its figure.
@@ -504,11 +507,18 @@ pub fn read_history(path: &Path) -> Result<Vec<HistoryPoint>, String> {
         return Err(format!("{}: not a dropcal history", path.display()));
     }
     let mut out = Vec::new();
+    // rows of one regress run share its time and commit
+    let (mut run, mut last) = (0, None);
     for (k, rec) in r.records().enumerate() {
         let rec = rec.map_err(|e| format!("{} line {}: {e}", path.display(), k + 2))?;
         let num = |i: usize| rec.get(i).and_then(|x| x.parse::<f64>().ok());
+        let key = (rec.get(0).map(String::from), rec.get(1).map(String::from));
+        if last.as_ref() != Some(&key) {
+            run += 1;
+            last = Some(key);
+        }
         out.push((
-            k + 1,
+            run,
             rec.get(2).unwrap_or("").to_string(),
             num(3),
             num(4),

@@ -46,8 +46,12 @@ enum Command {
 #[derive(clap::Args)]
 struct ReportArgs {
     /// a calibration's or a simulation's output folder (with its summary.json)
-    #[arg(long)]
-    from: PathBuf,
+    #[arg(long, required_unless_present = "history")]
+    from: Option<PathBuf>,
+    /// instead: draw the regression history (reports/history.csv) as history.png/svg beside it
+    /// (or into --out)
+    #[arg(long, conflicts_with = "from")]
+    history: Option<PathBuf>,
     /// where to write [default: FROM/report]
     #[arg(long)]
     out: Option<PathBuf>,
@@ -158,7 +162,7 @@ pub fn main() -> ExitCode {
         Command::Regress(a) => regress::regress(a),
         Command::Report(a) => match report(&a) {
             Ok(path) => {
-                println!("report in {}", path.display());
+                println!("written: {}", path.display());
                 ExitCode::SUCCESS
             }
             Err(e) => input_error(e),
@@ -235,10 +239,29 @@ fn measure(a: MeasureArgs) -> ExitCode {
 
 /// Every table and figure of a calibration or simulation folder, from its saved results alone.
 fn report(a: &ReportArgs) -> Result<PathBuf, String> {
-    let res = dropcal::report::load_results(&a.from)?;
+    if let Some(h) = &a.history {
+        let points = dropcal::regress::read_history(h)?;
+        let out = a.out.clone().unwrap_or_else(|| {
+            h.parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(std::path::Path::new("."))
+                .to_path_buf()
+        });
+        std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+        dropcal::report::plot::history(
+            &out.join("history"),
+            &dropcal::report::plot::History {
+                title: "Regression history: mean relative deviations".into(),
+                points: &points,
+            },
+        )?;
+        return Ok(out.join("history.png"));
+    }
+    let from = a.from.as_ref().expect("clap requires --from or --history");
+    let res = dropcal::report::load_results(from)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
     let thesis = dropcal::report::thesis::load(&a.thesis, res.dim)?;
-    let out = a.out.clone().unwrap_or_else(|| a.from.join("report"));
+    let out = a.out.clone().unwrap_or_else(|| from.join("report"));
     dropcal::report::write_report(&out, &res, &obs, &thesis)?;
     Ok(out.join("report.md"))
 }
@@ -489,7 +512,8 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         }
     }
     let report_args = ReportArgs {
-        from: out.clone(),
+        from: Some(out.clone()),
+        history: None,
         out: None,
         data: a.data.clone(),
         thesis: a.data.with_file_name("thesis_results.csv"),

@@ -479,3 +479,100 @@ impl Figure for ObjectiveHistory<'_> {
 pub fn objective_history(stem: &Path, fig: &ObjectiveHistory) -> Result<(), String> {
     save(stem, fig)
 }
+
+/// The regression history: each case's mean θR and θA deviations against the run number.
+pub struct History<'a> {
+    pub title: String,
+    pub points: &'a [crate::regress::HistoryPoint],
+}
+
+impl Figure for History<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 500)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let mut cases: Vec<&str> = self.points.iter().map(|p| p.1.as_str()).collect();
+        cases.sort();
+        cases.dedup();
+        let ymax = self
+            .points
+            .iter()
+            .flat_map(|p| [p.2, p.3])
+            .flatten()
+            .fold(0.0, f64::max);
+        if self.points.is_empty() {
+            return Err("the history is empty".into());
+        }
+        let n = self.points.iter().map(|p| p.0).max().unwrap_or(1) as f64;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.5..n + 0.5, 0.0..ymax * 1.4 + 1.0)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("regress run (see history.csv for its time and commit)")
+            .y_desc("mean deviation (%)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let palette = [
+            RECEDING,
+            ADVANCING,
+            RGBColor(44, 160, 44),
+            RGBColor(148, 103, 189),
+        ];
+        for (k, case) in cases.iter().enumerate() {
+            let color = palette[k % palette.len()];
+            for (receding, dash) in [(true, false), (false, true)] {
+                let pts: Vec<(f64, f64)> = self
+                    .points
+                    .iter()
+                    .filter(|p| p.1 == *case)
+                    .filter_map(|p| if receding { p.2 } else { p.3 }.map(|y| (p.0 as f64, y)))
+                    .collect();
+                let label = format!("{case} {}", if receding { "θR" } else { "θA" });
+                let style = color.stroke_width(2);
+                if dash {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))
+                        .map_err(err)?
+                        .label(label)
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color));
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), style))
+                        .map_err(err)?
+                        .label(label)
+                        .legend(move |(x, y)| {
+                            PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                }
+                chart
+                    .draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))
+                    .map_err(err)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// The regression history figure, as `<stem>.png` and `<stem>.svg`.
+pub fn history(stem: &Path, fig: &History) -> Result<(), String> {
+    save(stem, fig)
+}

@@ -1,6 +1,6 @@
 use std::process::Command;
 
-fn dropcal(args: &[&str]) -> (i32, String, String) {
+pub fn dropcal(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_dropcal"))
         .args(args)
         .output()
@@ -12,7 +12,7 @@ fn dropcal(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-fn tmp(name: &str) -> std::path::PathBuf {
+pub fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("dropcal-cli-{name}-{}", std::process::id()))
 }
 

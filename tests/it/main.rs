@@ -2,4 +2,5 @@
 //! times) and the test profile is optimised, so the whole suite takes seconds.
 
 mod cli;
+mod regress;
 mod solver;

@@ -1,0 +1,163 @@
+//! `dropcal regress` against a baseline of a tiny 2D case.
+
+use crate::cli::{dropcal, tmp};
+
+/// A cases file with one tiny 2D case, a baseline path and a history path in a fresh folder.
+fn setup(name: &str) -> (std::path::PathBuf, [String; 3]) {
+    let dir = tmp(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("cases.toml"),
+        "[[case]]\nname = \"tiny\"\ndim = 2\nmasses = [10]\nconfig = \"tiny.toml\"\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("tiny.toml"), "[run]\nt_end = 0.002\n").unwrap();
+    let p = |f: &str| dir.join(f).to_str().unwrap().to_string();
+    (
+        dir.clone(),
+        [p("cases.toml"), p("baseline.json"), p("history.csv")],
+    )
+}
+
+fn regress(paths: &[String; 3], extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "regress",
+        "--cases",
+        &paths[0],
+        "--baseline",
+        &paths[1],
+        "--history",
+        &paths[2],
+    ];
+    args.extend_from_slice(extra);
+    dropcal(&args)
+}
+
+fn edit_baseline(path: &str, f: impl FnOnce(&mut serde_json::Value)) {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    f(&mut v);
+    std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+}
+
+#[test]
+fn a_baseline_round_trips_and_an_unchanged_one_passes() {
+    let (dir, paths) = setup("reg-ok");
+    // no baseline yet: an error, unless making one
+    let (code, _, err) = regress(&paths, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot read the baseline"), "{err}");
+    let (code, out, err) = regress(&paths, &["--update-baseline"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("baseline") && out.contains("updated: tiny"),
+        "{out}"
+    );
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&paths[1]).unwrap()).unwrap();
+    assert_eq!(b["format"], 1);
+    let m = &b["cases"][0]["masses"][0];
+    assert_eq!(m["mass_mg"], 10.0);
+    let dev = m["dev_receding_pct"].as_f64().expect("θR measured");
+    let num = m["receding_deg"].as_f64().unwrap();
+    assert!((dev - 100.0 * (num - 68.633333).abs() / 68.633333).abs() < 1e-3);
+    let (code, out, err) = regress(&paths, &[]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("no regression"), "{out}");
+    assert!(
+        out.contains("| tiny | 10 | θR |") && out.contains("| same |"),
+        "{out}"
+    );
+    let history = std::fs::read_to_string(&paths[2]).unwrap();
+    assert_eq!(
+        history.lines().count(),
+        3,
+        "header + one row per run: {history}"
+    );
+    assert!(history.starts_with("time_utc,commit,case,"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_stricter_baseline_fails_with_the_worsened_row() {
+    let (dir, paths) = setup("reg-fail");
+    let (code, _, err) = regress(&paths, &["--update-baseline", "--no-history"]);
+    assert_eq!(code, 0, "{err}");
+    // a deviation 5 points better in the baseline than the code can do
+    edit_baseline(&paths[1], |v| {
+        let m = &mut v["cases"][0]["masses"][0];
+        let d = m["dev_receding_pct"].as_f64().unwrap();
+        m["dev_receding_pct"] = serde_json::json!(d - 5.0);
+    });
+    let (code, out, _) = regress(&paths, &["--no-history"]);
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("REGRESSION:") && out.contains("| +5.00 |") && out.contains("WORSE"),
+        "{out}"
+    );
+    // within a tolerance of 6 points it passes
+    let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "6"]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("worse, within tolerance"), "{out}");
+    // a flipped status fails whatever the tolerance
+    edit_baseline(&paths[1], |v| {
+        let m = &mut v["cases"][0]["masses"][0];
+        let s = if m["status"] == "retent" {
+            "moving"
+        } else {
+            "retent"
+        };
+        m["status"] = serde_json::json!(s);
+    });
+    let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "100"]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("STATUS FLIPPED"), "{out}");
+    // a case whose configuration changed cannot be compared
+    std::fs::write(dir.join("tiny.toml"), "[run]\nt_end = 0.0021\n").unwrap();
+    let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "100"]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("differs from its baseline"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_baselines_and_options_are_clear_errors() {
+    let (dir, paths) = setup("reg-bad");
+    for (text, msg) in [
+        ("not json", "not JSON"),
+        ("{\"format\": 99, \"cases\": []}", "format"),
+        (
+            "{\"format\": 1, \"cases\": [{\"name\": 3}]}",
+            "malformed baseline",
+        ),
+    ] {
+        std::fs::write(&paths[1], text).unwrap();
+        let (code, _, err) = regress(&paths, &[]);
+        assert_eq!(code, 2, "{text}: {err}");
+        assert!(
+            err.contains(msg) && err.lines().count() == 1,
+            "{text}: {err}"
+        );
+        // a malformed baseline is not overwritten by --update-baseline either
+        let (code, _, _) = regress(&paths, &["--update-baseline"]);
+        assert_eq!(code, 2);
+        assert_eq!(std::fs::read_to_string(&paths[1]).unwrap(), text);
+    }
+    let (code, _, err) = regress(&paths, &["--case", "nope"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("unknown case `nope`") && err.contains("tiny"),
+        "{err}"
+    );
+    let (code, _, err) = regress(&paths, &["--tolerance", "-1"]);
+    assert_eq!(code, 2, "{err}");
+    std::fs::write(&paths[0], "[[case]]\nname = 1\n").unwrap();
+    let (code, _, err) = regress(&paths, &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cases.toml"), "{err}");
+    assert!(
+        !std::path::Path::new(&paths[2]).exists(),
+        "no history written"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
