@@ -15,6 +15,7 @@ pub mod run;
 pub mod scene;
 pub mod sph;
 pub mod status;
+pub mod stress;
 
 /// The code version written into every result and part of every stored simulation's key: the
 /// package version and the git commit it was built from (`-dirty` with uncommitted changes).

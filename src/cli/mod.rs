@@ -1,6 +1,7 @@
 //! Subcommands and their arguments; all printing happens here.
 
 mod regress;
+mod stress;
 
 use clap::{Parser, Subcommand};
 use dropcal::angles::{self, MeasureOptions};
@@ -13,7 +14,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Exit code for bad input (also clap's own).
-const EXIT_INPUT: u8 = 2;
+pub const EXIT_INPUT: u8 = 2;
 /// Exit code for a simulation that blew up.
 const EXIT_UNSTABLE: u8 = 3;
 
@@ -41,6 +42,9 @@ enum Command {
     Report(ReportArgs),
     /// Re-run the reference cases and fail if the agreement with experiment got worse.
     Regress(regress::RegressArgs),
+    /// Sweep time step, speed of sound, strengths, mass, viscosity and start perturbation, and
+    /// classify every run stable or unstable with its cause.
+    Stress(stress::StressArgs),
 }
 
 #[derive(clap::Args)]
@@ -160,6 +164,7 @@ pub fn main() -> ExitCode {
         Command::Measure(a) => measure(a),
         Command::Calibrate(a) => calibrate(a),
         Command::Regress(a) => regress::regress(a),
+        Command::Stress(a) => stress::stress(a),
         Command::Report(a) => match report(&a) {
             Ok(path) => {
                 println!("written: {}", path.display());
@@ -587,7 +592,7 @@ fn progress_bar_n(n: u64) -> Option<indicatif::ProgressBar> {
     Some(b)
 }
 
-fn input_error(msg: impl std::fmt::Display) -> ExitCode {
+pub fn input_error(msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(EXIT_INPUT)
 }

@@ -576,3 +576,108 @@ impl Figure for History<'_> {
 pub fn history(stem: &Path, fig: &History) -> Result<(), String> {
     save(stem, fig)
 }
+
+/// The stability map: each run of the time-step sweep at its speed of sound (log axis) and
+/// Δt/CFL, green when stable, red with its cause when not.
+struct StabilityMap<'a> {
+    title: &'a str,
+    points: &'a [(f64, f64, Option<String>)],
+}
+
+impl Figure for StabilityMap<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 520)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        use plotters::coord::combinators::IntoLogRange;
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        if self.points.is_empty() {
+            return Err("no runs of the time-step sweep".into());
+        }
+        let c0 = self
+            .points
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::INFINITY, f64::min);
+        let c1 = self.points.iter().map(|p| p.0).fold(0.0, f64::max);
+        let f1 = self.points.iter().map(|p| p.1).fold(0.0, f64::max);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(self.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d((c0 / 1.3..c1 * 1.3).log_scale(), 0.0..f1 * 1.4)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("speed of sound c (m/s)")
+            .y_desc("Δt / (0.25 h / c)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let green = RGBColor(44, 160, 44);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(c0 / 1.3, 1.0), (c1 * 1.3, 1.0)],
+                6,
+                4,
+                GREY.stroke_width(1),
+            ))
+            .map_err(err)?
+            .label("acoustic CFL limit")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], GREY));
+        chart
+            .draw_series(
+                self.points
+                    .iter()
+                    .filter(|p| p.2.is_none())
+                    .map(|p| Circle::new((p.0, p.1), 6, green.filled())),
+            )
+            .map_err(err)?
+            .label("stable")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, green.filled()));
+        chart
+            .draw_series(
+                self.points
+                    .iter()
+                    .filter(|p| p.2.is_some())
+                    .map(|p| Cross::new((p.0, p.1), 6, ADVANCING.stroke_width(3))),
+            )
+            .map_err(err)?
+            .label("unstable (cause)")
+            .legend(|(x, y)| Cross::new((x + 10, y), 5, ADVANCING.stroke_width(3)));
+        chart
+            .draw_series(self.points.iter().filter_map(|p| {
+                p.2.as_ref().map(|c| {
+                    Text::new(
+                        c.clone(),
+                        (p.0 * 1.05, p.1 + 0.04 * f1),
+                        ("sans-serif", 12).into_font().color(&ADVANCING),
+                    )
+                })
+            }))
+            .map_err(err)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// The stability map (`(c, Δt/CFL, cause)` per run), as `<stem>.png` and `<stem>.svg`.
+pub fn stability_map(
+    stem: &Path,
+    title: &str,
+    points: &[(f64, f64, Option<String>)],
+) -> Result<(), String> {
+    save(stem, &StabilityMap { title, points })
+}

@@ -102,6 +102,18 @@ impl std::fmt::Display for Cause {
     }
 }
 
+impl Cause {
+    /// A short name for tables: `non-finite`, `density`, `left-domain`, `crossed-wall`.
+    pub fn short(&self) -> &'static str {
+        match self {
+            Cause::NonFinite => "non-finite",
+            Cause::Compression { .. } => "density",
+            Cause::LeftDomain => "left-domain",
+            Cause::CrossedWall => "crossed-wall",
+        }
+    }
+}
+
 /// Where and when a run blew up.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Instability {

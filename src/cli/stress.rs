@@ -1,0 +1,92 @@
+//! `dropcal stress`: the stability sweeps and their map.
+
+use super::input_error;
+use dropcal::stress;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct StressArgs {
+    /// dimension: 2 or 3
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dim: u8,
+    /// droplet mass in mg of every sweep but the mass sweep
+    #[arg(long, default_value_t = 10.0)]
+    mass: f64,
+    /// a small subset with short runs (about half a minute in 2D)
+    #[arg(long)]
+    quick: bool,
+    /// simulated time of each run in s [default: 0.005 quick, 0.02 otherwise; the long sweep 1 s]
+    #[arg(long)]
+    t_end: Option<f64>,
+    /// base configuration (defaults: the thesis's table for the dimension)
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// override one base configuration value (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// output folder [default: reports/runs/stress-<dim>d]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// worker threads (default: all cores)
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+pub fn stress(a: StressArgs) -> ExitCode {
+    let dim = a.dim as usize;
+    if !(a.mass.is_finite() && a.mass > 0.0) {
+        return input_error(format!(
+            "--mass {}: must be a positive number of mg",
+            a.mass
+        ));
+    }
+    if a.threads == Some(0) {
+        return input_error("--threads must be at least 1");
+    }
+    let t_end = a.t_end.unwrap_or(if a.quick { 0.005 } else { 0.02 });
+    let mut base = vec![
+        format!("scene.mass_mg={:?}", a.mass),
+        format!("run.t_end={t_end:?}"),
+    ];
+    base.extend(a.sets.iter().cloned());
+    // the base itself must be valid; a sweep point that is not is reported, not fatal
+    if let Err(e) = dropcal::config::Config::resolve(Some(dim), a.config.as_deref(), &base) {
+        return input_error(e);
+    }
+    let runs = stress::plan(dim, a.quick);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("reports/runs/stress-{dim}d")));
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+    {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
+    eprintln!(
+        "{} runs of {t_end} s (long sweep: its own length) …",
+        runs.len()
+    );
+    let started = std::time::Instant::now();
+    let rows = pool.install(|| stress::run_all(&base, a.config.as_deref(), dim, &runs));
+    let title = format!(
+        "Stability, {dim}D {} mg{}",
+        a.mass,
+        if a.quick { " (quick)" } else { "" }
+    );
+    if let Err(e) = stress::write(&out, &rows, &title) {
+        return input_error(e);
+    }
+    println!("{}", stress::markdown(&rows));
+    let unstable = rows.iter().filter(|r| !r.stable).count();
+    println!(
+        "{} runs, {unstable} unstable, in {:.0} s; results in {}",
+        rows.len(),
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    ExitCode::SUCCESS
+}
