@@ -2,5 +2,7 @@
 //! times) and the test profile is optimised, so the whole suite takes seconds.
 
 mod cli;
+mod props;
 mod regress;
 mod solver;
+mod stress;
