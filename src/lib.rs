@@ -16,6 +16,7 @@ pub mod scene;
 pub mod sph;
 pub mod status;
 pub mod stress;
+pub mod validate;
 
 /// The code version written into every result and part of every stored simulation's key: the
 /// package version and the git commit it was built from (`-dirty` with uncommitted changes).

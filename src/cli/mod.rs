@@ -2,6 +2,7 @@
 
 mod regress;
 mod stress;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use dropcal::angles::{self, MeasureOptions};
@@ -45,6 +46,9 @@ enum Command {
     /// Sweep time step, speed of sound, strengths, mass, viscosity and start perturbation, and
     /// classify every run stable or unstable with its cause.
     Stress(stress::StressArgs),
+    /// Check what a parameter set means physically: Laplace σ, Rayleigh frequency, equilibrium
+    /// angle, retention force balance, density error.
+    Validate(validate::ValidateArgs),
 }
 
 #[derive(clap::Args)]
@@ -109,6 +113,10 @@ struct CalibrateArgs {
     /// worker threads (default: all cores)
     #[arg(long)]
     threads: Option<usize>,
+    /// at the end, run the quick physical validation of the best parameters (`dropcal validate
+    /// --quick`, about a minute in 3D) into OUT/validation; the report includes it
+    #[arg(long)]
+    validate: bool,
 }
 
 #[derive(clap::Args)]
@@ -165,6 +173,7 @@ pub fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate(a),
         Command::Regress(a) => regress::regress(a),
         Command::Stress(a) => stress::stress(a),
+        Command::Validate(a) => validate::validate(a),
         Command::Report(a) => match report(&a) {
             Ok(path) => {
                 println!("written: {}", path.display());
@@ -514,6 +523,30 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
                     )
                 })
                 .map_err(|e| format!("{}: {e}", best_dir.display()))?;
+        }
+    }
+    if a.validate {
+        let cfg = sim.config(&cal.best.params, 10.0);
+        let vdir = out.join(dropcal::report::VALIDATION_DIR);
+        eprintln!("validating the best parameters (quick) …");
+        match pool
+            .install(|| dropcal::validate::validate(&cfg, &dropcal::validate::Plan::new(true)))
+        {
+            Ok(v) => {
+                let md = dropcal::validate::document(&v, true);
+                std::fs::create_dir_all(&vdir)
+                    .and_then(|_| {
+                        dropcal::output::write_atomic(&vdir.join("validation.md"), md.as_bytes())
+                    })
+                    .and_then(|_| {
+                        dropcal::output::write_atomic(
+                            &vdir.join("validation.csv"),
+                            &dropcal::validate::csv(&v.checks),
+                        )
+                    })
+                    .map_err(|e| format!("{}: {e}", vdir.display()))?;
+            }
+            Err(e) => eprintln!("warning: no validation: {e}"),
         }
     }
     let report_args = ReportArgs {

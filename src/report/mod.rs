@@ -27,7 +27,12 @@ pub struct Results {
     pub details: Vec<Detail>,
     /// (evaluation, objective) of a calibration
     pub objective: Vec<(usize, f64)>,
+    /// the table of `dropcal validate` of the best parameters (`DIR/validation/validation.md`)
+    pub validation_md: Option<String>,
 }
+
+/// Where a calibration keeps the validation of its best parameters.
+pub const VALIDATION_DIR: &str = "validation";
 
 /// Read a calibration folder (`summary.json` with `best_outcomes`, `best/m<mass>.json`,
 /// `evaluations.csv`) or a simulation folder (`summary.json` of `simulate`, `detail.json`).
@@ -86,6 +91,8 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             }
         }
         let objective = read_objective(&dir.join("evaluations.csv"))?;
+        let validation_md =
+            std::fs::read_to_string(dir.join(VALIDATION_DIR).join("validation.md")).ok();
         Ok(Results {
             dim,
             kind: "calibration",
@@ -93,6 +100,7 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             held_out,
             details,
             objective,
+            validation_md,
         })
     } else if v.get("n_fluid").is_some() {
         let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
@@ -120,6 +128,7 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             held_out: Vec::new(),
             details,
             objective: Vec::new(),
+            validation_md: None,
         })
     } else {
         Err(format!(
@@ -177,6 +186,11 @@ pub fn write_report(
     let io = |e: std::io::Error| format!("{}: {e}", out.display());
     let mut md = write_tables(out, res.dim, &res.fitted, &res.held_out, obs, thesis).map_err(io)?;
     md += &write_figures(out, res, obs)?;
+    if let Some(v) = &res.validation_md {
+        // the validation's own title becomes a section of this report
+        let body: String = v.lines().skip(1).collect::<Vec<_>>().join("\n");
+        md += &format!("\n## Physical validation of the best parameters\n{body}\n");
+    }
     write_atomic(&out.join("report.md"), md.as_bytes()).map_err(io)?;
     Ok(md)
 }
