@@ -400,9 +400,9 @@ fn rayleigh_d<const D: usize>(
             v[d] = -eps * (sim.fluid.pos[i][d] - c[d]) / (D - 1) as f64;
         }
         v[D - 1] = eps * (sim.fluid.pos[i][D - 1] - c[D - 1]);
-        for d in 0..D {
-            sim.fluid.vel_half[i][d] += v[d];
-            sim.fluid.vel[i][d] += v[d];
+        for (d, vd) in v.iter().enumerate() {
+            sim.fluid.vel_half[i][d] += vd;
+            sim.fluid.vel[i][d] += vd;
         }
     }
     let every = (t_obs / 200.0).max(cfg.sph.dt);
@@ -875,7 +875,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
                 "",
                 (0.6, 1.6),
                 format!(
-                    "w = {:.2} mm; published k ≈ 1–1.6{}",
+                    "w = {:.2} mm; published k ≈ 1–1.6{}{}",
                     r.width_m * 1e3,
                     if held {
                         String::new()
@@ -884,6 +884,11 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
                             "; not retained ({})",
                             r.status.as_deref().unwrap_or("no status")
                         )
+                    },
+                    if held && dcos <= 0.0 {
+                        "; θR ≥ θA: no hysteresis, so something else (pinning) holds the droplet"
+                    } else {
+                        ""
                     }
                 ),
             );

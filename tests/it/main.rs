@@ -6,3 +6,4 @@ mod props;
 mod regress;
 mod solver;
 mod stress;
+mod validate;

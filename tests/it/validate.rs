@@ -1,0 +1,109 @@
+//! Physical checks on small, fast cases, and that a broken input fails them.
+
+use dropcal::config::Config;
+use dropcal::validate;
+
+/// The hand-found 3D set (c = 12 m/s), as `data/hand-3d.toml`.
+fn hand_3d(extra: &[&str]) -> Config {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/data/hand-3d.toml");
+    let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    Config::resolve(Some(3), Some(std::path::Path::new(file)), &sets).unwrap()
+}
+
+#[test]
+fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without_cohesion() {
+    let cfg = hand_3d(&[]);
+    let l = validate::laplace(&cfg, &[5.0, 10.0, 20.0], 0.01).unwrap();
+    eprintln!("{l:#?}");
+    assert!(l.drops.iter().all(|d| d.stable));
+    // smaller drops, higher pressure
+    assert!(l.drops[0].p_mech_pa > l.drops[2].p_mech_pa);
+    for s in [l.sigma_mech, l.sigma_eos] {
+        assert!(
+            (0.6..1.4).contains(&(s / l.sigma_kb)),
+            "σ = {s} vs mean field {}",
+            l.sigma_kb
+        );
+    }
+    let broken = hand_3d(&["surface.s_ff=0.0"]);
+    let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01).unwrap();
+    eprintln!("{b:#?}");
+    assert_eq!(b.sigma_kb, 0.0);
+    assert!(
+        b.sigma_mech.abs() < 0.2 * l.sigma_mech,
+        "without cohesion σ_eff = {} (with: {})",
+        b.sigma_mech,
+        l.sigma_mech
+    );
+}
+
+#[test]
+fn a_kicked_free_drop_oscillates_and_one_without_cohesion_does_not() {
+    let cfg = hand_3d(&[]);
+    let r = validate::rayleigh(&cfg, 10.0, 0.01, 0.02, 30.0).unwrap();
+    assert!(r.zero_crossings >= 3 && r.omega0.is_finite(), "{r:?}");
+    // within a factor of three of Rayleigh's ω₀ with the mean-field σ (measured: about 2×,
+    // the README says why)
+    let pred = validate::rayleigh_omega(3, 0.118, 1000.0, r.radius_m);
+    assert!(
+        (r.omega0 / pred) > 0.5 && (r.omega0 / pred) < 3.0,
+        "{} vs {pred}",
+        r.omega0
+    );
+    let broken = hand_3d(&["surface.s_ff=0.0"]);
+    let b = validate::rayleigh(&broken, 10.0, 0.01, 0.02, 30.0).unwrap();
+    assert!(
+        !b.omega0.is_finite() || b.omega0 < 0.3 * r.omega0,
+        "no restoring force, yet ω₀ = {}",
+        b.omega0
+    );
+}
+
+#[test]
+fn a_drop_on_a_wall_wetted_at_half_the_cohesion_sits_near_ninety_degrees() {
+    let cfg = hand_3d(&[]);
+    let e = validate::equilibrium(&cfg, 10.0, &[0.5], 0.02);
+    assert!(e[0].stable);
+    assert!((e[0].measured_deg - 90.0).abs() < 10.0, "{:?}", e[0]);
+}
+
+#[test]
+fn validate_writes_its_table_and_rejects_bad_input() {
+    let out = crate::cli::tmp("validate");
+    let o = out.to_str().unwrap();
+    let (code, stdout, err) = crate::cli::dropcal(&[
+        "validate",
+        "--dim",
+        "2",
+        "--quick",
+        "--set",
+        "run.t_end=0.02",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for row in [
+        "σ_eff from the mechanical",
+        "Rayleigh",
+        "equilibrium angle",
+        "ρgA",
+        "Mach",
+    ] {
+        assert!(stdout.contains(row), "{row}: {stdout}");
+    }
+    for f in [
+        "validation.md",
+        "validation.csv",
+        "validation.json",
+        "config.toml",
+    ] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 0, "{f}");
+    }
+    let (code, _, _) = crate::cli::dropcal(&["validate", "--dim", "5"]);
+    assert_eq!(code, 2);
+    let (code, _, err) =
+        crate::cli::dropcal(&["validate", "--dim", "3", "--set", "sph.h=-1", "--out", o]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("sph.h"), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+}
