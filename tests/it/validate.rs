@@ -107,3 +107,27 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     assert!(err.contains("sph.h"), "{err}");
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn the_density_check_tells_a_stiff_fluid_from_a_soft_one() {
+    // 2D 10 mg on the wall for 0.02 s: the cohesion compresses the bulk by about (v_s/c)²
+    let run = |c: &str, dt: &str| {
+        let cfg = Config::resolve(
+            Some(2),
+            None,
+            &[
+                format!("fluid.c={c}"),
+                format!("sph.dt={dt}"),
+                "run.t_end=0.02".into(),
+            ],
+        )
+        .unwrap();
+        validate::retention(&cfg, 10.0).unwrap()
+    };
+    let soft = run("15.0", "1e-6");
+    let stiff = run("60.0", "4e-7");
+    assert!(soft.stable && stiff.stable);
+    assert!(soft.interior_density_error > 0.01, "{soft:?}");
+    assert!(stiff.interior_density_error < 0.01, "{stiff:?}");
+    assert!(stiff.mach < soft.mach);
+}
