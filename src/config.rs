@@ -150,6 +150,10 @@ pub struct RunConfig {
     pub max_compression: f64,
     /// how far beyond the wall (or, without a wall, the block) a particle may go (m)
     pub domain_margin_m: f64,
+    /// stop before `t_end` once the status is decided and the angles have settled (see
+    /// [`crate::run::settled`])
+    #[serde(default)]
+    pub early_stop: bool,
 }
 
 /// Reading angles and status (see [`crate::angles`] and [`crate::status`]).
@@ -228,6 +232,7 @@ impl Config {
                 sample_dt: if dim == 2 { 5e-3 } else { 1e-3 },
                 max_compression: 0.2,
                 domain_margin_m: 0.01,
+                early_stop: false,
             },
             measure: MeasureConfig {
                 slab_width_dx: 1.5,

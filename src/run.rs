@@ -76,6 +76,8 @@ pub enum StopReason {
     /// the droplet slid off the lower end of the modelled wall
     WallEnd,
     Unstable,
+    /// `run.early_stop`: the status was decided and the angles had settled
+    Settled,
 }
 
 /// `summary.json`.
@@ -159,6 +161,46 @@ pub fn window_angles(
         pick(|s| s.receding_deg.zip(s.receding_err_deg)),
         pick(|s| s.advancing_deg.zip(s.advancing_err_deg)),
     )
+}
+
+/// Whether a run's answer is decided at its last sample, so `run.early_stop` may end it:
+/// 1. at least half of the time with gravity (t_gravity to t_end) has passed;
+/// 2. the status is decided: the 95 % confidence interval of the sliding speed over the status
+///    window lies entirely on one side of the threshold;
+/// 3. the angles have settled: over the last angle window (width `angle_window`·t_end) and the
+///    one before it, the mean θR and the mean θA each differ by less than the combined
+///    uncertainty of the two means (each the window's [`window_angles`] ±).
+///
+/// The reported angles are then the mean over the last window, as at t_end.
+pub fn settled(samples: &[Sample], up: usize, cfg: &Config) -> bool {
+    let Some(last) = samples.last() else {
+        return false;
+    };
+    let (tg, te) = (cfg.run.t_gravity, cfg.run.t_end);
+    let t = last.t;
+    if t < tg + 0.5 * (te - tg) {
+        return false;
+    }
+    let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let ups: Vec<f64> = samples.iter().map(|s| s.com[up]).collect();
+    let thr = cfg.measure.status_threshold_mm_s;
+    let decided = status::classify(&times, &ups, tg, cfg.measure.status_window, thr, false)
+        .is_some_and(|r| r.speed_ci95_mm_s[0] > thr || r.speed_ci95_mm_s[1] < thr);
+    if !decided {
+        return false;
+    }
+    let w = cfg.measure.angle_window * te;
+    if w <= 0.0 {
+        return false;
+    }
+    let split = samples.partition_point(|s| s.t < t - w - 1e-12);
+    let now = window_angles(&samples[split..], t - w);
+    let before = window_angles(&samples[..split], t - 2.0 * w);
+    let close = |a: Option<AngleEstimate>, b: Option<AngleEstimate>| match (a, b) {
+        (Some(a), Some(b)) => (a.0 - b.0).abs() <= (a.1 * a.1 + b.1 * b.1).sqrt(),
+        _ => false,
+    };
+    close(now.0, before.0) && close(now.1, before.1)
 }
 
 /// Everything a run produced.
@@ -263,7 +305,11 @@ pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
         dim: D,
         mass_mg: cfg.scene.mass_mg,
         t_gravity_s: cfg.run.t_gravity,
-        t_window_s: (cfg.run.t_end * (1.0 - cfg.measure.angle_window)).min(res.sim.time()),
+        t_window_s: if res.summary.stop_reason == StopReason::Settled {
+            res.sim.time() - cfg.measure.angle_window * cfg.run.t_end
+        } else {
+            (cfg.run.t_end * (1.0 - cfg.measure.angle_window)).min(res.sim.time())
+        },
         t_end_s: res.sim.time(),
         wall_x_m: opts.wall_x,
         series: res
@@ -360,7 +406,7 @@ pub fn simulate<const D: usize>(
             ));
         }
     }
-    let t_window = t_end * (1.0 - cfg.measure.angle_window);
+    let mut t_window = t_end * (1.0 - cfg.measure.angle_window);
     let angles_at =
         |t: f64| (cfg.measure.angles_in_timeseries || t >= t_window - 1e-12).then_some(cfg);
     let mut samples = vec![sample(&sim, sc.dx, angles_at(0.0))];
@@ -414,6 +460,10 @@ pub fn simulate<const D: usize>(
         if sim.time() >= next_sample - eps {
             samples.push(sample(&sim, sc.dx, angles_at(sim.time())));
             next_sample += cfg.run.sample_dt;
+            if cfg.run.early_stop && settled(&samples, D - 1, cfg) {
+                stop = StopReason::Settled;
+                break;
+            }
         }
         if opts.vtk_every > 0 && sim.steps() % opts.vtk_every == 0 {
             write_vtk(&sim, sim.steps())?;
@@ -436,6 +486,10 @@ pub fn simulate<const D: usize>(
             }
         }
         _ => samples.push(sample(&sim, sc.dx, end_angles)),
+    }
+    if stop == StopReason::Settled {
+        // the last angle window before the stop, as the criterion compared it
+        t_window = sim.time() - cfg.measure.angle_window * t_end;
     }
     let (receding, advancing) = if stable {
         window_angles(&samples, t_window.min(sim.time()))
@@ -619,4 +673,60 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
         w.write_record(&r).expect("in-memory write");
     }
     w.into_inner().expect("in-memory write")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Samples every ms to t_end = 0.15 s (gravity at 0.05 s): the centre of mass slides at
+    /// `speed` (m/s) with a wobble, the angles follow `angle(t)` with ± 1°.
+    fn samples(speed: f64, angle: impl Fn(f64) -> (f64, f64)) -> Vec<Sample> {
+        (0..=150)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let (r, a) = angle(t);
+                let wobble = 2e-6 * (t * 700.0).sin() + 1e-6 * ((k * 7919 % 13) as f64 / 13.0);
+                Sample {
+                    t,
+                    com: vec![0.0, 0.0, -speed * (t - 0.05).max(0.0) + wobble],
+                    vcom: vec![0.0; 3],
+                    kinetic: 0.0,
+                    max_compression: 0.0,
+                    max_abs_rho_err: 0.0,
+                    contact_low: 0.0,
+                    contact_high: 0.0,
+                    n_wet: 0,
+                    dt: 1e-5,
+                    receding_deg: Some(r + (k % 3) as f64 - 1.0),
+                    receding_err_deg: Some(1.0),
+                    advancing_deg: Some(a - (k % 3) as f64 + 1.0),
+                    advancing_err_deg: Some(1.0),
+                }
+            })
+            .collect()
+    }
+
+    fn first_settled(s: &[Sample]) -> Option<f64> {
+        let cfg = Config::defaults(3).unwrap();
+        (1..=s.len())
+            .find(|&n| settled(&s[..n], 2, &cfg))
+            .map(|n| s[n - 1].t)
+    }
+
+    #[test]
+    fn a_run_is_settled_only_when_its_status_is_decided_and_its_angles_stopped_moving() {
+        // at rest with steady angles: settled at the earliest allowed time, half the gravity phase
+        let t = first_settled(&samples(0.0, |_| (60.0, 90.0))).unwrap();
+        assert!((t - 0.10).abs() < 1.5e-3, "{t}");
+        // sliding fast, steady angles: settled too
+        assert!(first_settled(&samples(0.1, |_| (40.0, 95.0))).is_some());
+        // angles drifting by 1° per ms: never
+        assert_eq!(
+            first_settled(&samples(0.0, |t| (60.0 - 1e3 * t, 90.0))),
+            None
+        );
+        // sliding at the threshold (5 mm/s): the status is never decided
+        assert_eq!(first_settled(&samples(0.005, |_| (60.0, 90.0))), None);
+    }
 }
