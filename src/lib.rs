@@ -5,6 +5,7 @@
 //! Data flows one way: CLI → [`run`] → [`scene`], [`sph`] → results. The library never prints.
 
 pub mod angles;
+pub mod bench;
 pub mod calibrate;
 pub mod config;
 pub mod experiment;

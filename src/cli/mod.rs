@@ -1,5 +1,6 @@
 //! Subcommands and their arguments; all printing happens here.
 
+mod bench;
 mod regress;
 mod stress;
 mod validate;
@@ -49,6 +50,8 @@ enum Command {
     /// Check what a parameter set means physically: Laplace σ, Rayleigh frequency, equilibrium
     /// angle, retention force balance, density error.
     Validate(validate::ValidateArgs),
+    /// Run time against error: the droplet at several resolutions and time steps.
+    Bench(bench::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -174,6 +177,7 @@ pub fn main() -> ExitCode {
         Command::Regress(a) => regress::regress(a),
         Command::Stress(a) => stress::stress(a),
         Command::Validate(a) => validate::validate(a),
+        Command::Bench(a) => bench::bench(a),
         Command::Report(a) => match report(&a) {
             Ok(path) => {
                 println!("written: {}", path.display());

@@ -681,3 +681,93 @@ pub fn stability_map(
 ) -> Result<(), String> {
     save(stem, &StabilityMap { title, points })
 }
+
+/// Run time against error: each run at (wall time, |Δθ| from the finest run), labelled, the
+/// Pareto front joined.
+struct ErrorVsTime<'a> {
+    title: &'a str,
+    points: &'a [(String, f64, f64, bool)],
+}
+
+impl Figure for ErrorVsTime<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 520)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        use plotters::coord::combinators::IntoLogRange;
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let t0 = self
+            .points
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min);
+        let t1 = self.points.iter().map(|p| p.1).fold(0.0, f64::max);
+        let e1 = self.points.iter().map(|p| p.2).fold(0.0, f64::max);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(self.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), 0.0..e1 * 1.25 + 0.5)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time (s)")
+            .y_desc("mean |Δθ| from the finest run (°)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let mut front: Vec<(f64, f64)> = self
+            .points
+            .iter()
+            .filter(|p| p.3)
+            .map(|p| (p.1, p.2))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart
+            .draw_series(LineSeries::new(front, ADVANCING.stroke_width(2)))
+            .map_err(err)?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], ADVANCING.stroke_width(2)));
+        chart
+            .draw_series(
+                self.points
+                    .iter()
+                    .map(|p| Circle::new((p.1, p.2), 5, RECEDING.filled())),
+            )
+            .map_err(err)?
+            .label("run")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, RECEDING.filled()));
+        chart
+            .draw_series(self.points.iter().map(|p| {
+                Text::new(
+                    p.0.clone(),
+                    (p.1 * 1.04, p.2 + 0.02 * (e1 + 0.5)),
+                    ("sans-serif", 13).into_font(),
+                )
+            }))
+            .map_err(err)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// The run-time-against-error figure, as `<stem>.png` and `<stem>.svg`.
+pub fn error_vs_time(
+    stem: &Path,
+    title: &str,
+    points: &[(String, f64, f64, bool)],
+) -> Result<(), String> {
+    save(stem, &ErrorVsTime { title, points })
+}

@@ -1,0 +1,84 @@
+//! `dropcal bench`: run time against error over resolutions and time steps.
+
+use super::input_error;
+use dropcal::bench;
+use dropcal::config::Config;
+use dropcal::experiment;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// dimension: 2 or 3
+    #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dim: Option<u8>,
+    /// droplet mass in mg
+    #[arg(long, default_value_t = 10.0)]
+    mass: f64,
+    /// base configuration (e.g. data/hand-3d.toml)
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// override one configuration value (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// three spacings instead of five
+    #[arg(long)]
+    quick: bool,
+    /// the experiment CSV
+    #[arg(long, default_value = "data/experiment.csv")]
+    data: PathBuf,
+    /// output folder [default: reports/runs/bench-<dim>d-<mass>mg]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// worker threads of each run (default: all cores); runs go one after the other
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+pub fn bench(a: BenchArgs) -> ExitCode {
+    let mut sets = a.sets.clone();
+    if !(a.mass.is_finite() && a.mass > 0.0) {
+        return input_error(format!(
+            "--mass {}: must be a positive number of mg",
+            a.mass
+        ));
+    }
+    sets.push(format!("scene.mass_mg={:?}", a.mass));
+    let cfg = match Config::resolve(a.dim.map(usize::from), a.config.as_deref(), &sets) {
+        Ok(c) => c,
+        Err(e) => return input_error(e),
+    };
+    if a.threads == Some(0) {
+        return input_error("--threads must be at least 1");
+    }
+    let obs = match experiment::load(&a.data) {
+        Ok(o) => o,
+        Err(e) => return input_error(e),
+    };
+    let dim = cfg.scene.dim;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("reports/runs/bench-{dim}d-{}mg", a.mass)));
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+    {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
+    let points = bench::plan(a.quick);
+    eprintln!("{} runs, one after the other …", points.len());
+    let rows = pool.install(|| bench::run_all(&cfg, &points, &obs));
+    let title = format!(
+        "Run time against error, {dim}D {} mg ({} threads)",
+        a.mass,
+        pool.current_num_threads()
+    );
+    if let Err(e) = bench::write(&out, &rows, &title) {
+        return input_error(e);
+    }
+    println!("{}", bench::markdown(&rows));
+    println!("results in {}", out.display());
+    ExitCode::SUCCESS
+}
