@@ -1,10 +1,11 @@
-//! One solver step of the droplet scenes, serial and on two threads.
-//! Throughput is reported in fluid particles per second (fluid-particle-steps/s); divide by
-//! the particle count for steps/s.
+//! One solver step of the droplet scenes, serial and on two threads, and each phase of it.
+//! A step's throughput is in fluid particles per second (fluid-particle-steps/s; divide by the
+//! particle count for steps/s); the pair phases' in neighbour pairs per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dropcal::config::Config;
 use dropcal::run;
+use dropcal::sph::sim::Phase;
 
 /// The thesis's table in 2D; in 3D the hand-found set (the thesis's c = 8 m/s blows up at 30 mg).
 fn scene_config(dim: usize, mass: f64) -> Config {
@@ -35,6 +36,24 @@ fn bench_dim<const D: usize>(c: &mut Criterion, mass: f64) {
         g.bench_function(format!("{threads}_threads"), |b| {
             b.iter(|| pool.install(|| sim.step().expect("stable step")))
         });
+        g.finish();
+        // each phase on the same state; pairs/s for the pair passes (ff + fw pairs within h)
+        let (ff, fw) = sim.pair_counts();
+        let mut g = c.benchmark_group(format!("phase_{D}d_{mass}mg_{threads}_threads"));
+        for (name, phase, per_pair) in [
+            ("neighbours", Phase::Neighbours, false),
+            ("pairs", Phase::Pairs, true),
+            ("density", Phase::Density, true),
+            ("forces", Phase::Forces, true),
+            ("integrate", Phase::Integrate, false),
+        ] {
+            g.throughput(Throughput::Elements(if per_pair {
+                (ff + fw) as u64
+            } else {
+                sim.fluid.len() as u64
+            }));
+            g.bench_function(name, |b| b.iter(|| pool.install(|| sim.run_phase(phase))));
+        }
         g.finish();
     }
 }

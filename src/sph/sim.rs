@@ -114,6 +114,21 @@ impl Cause {
     }
 }
 
+/// The phases of a step ([`Simulation::run_phase`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// cell grid and Verlet candidate lists (done only when a particle moved skin/2)
+    Neighbours,
+    /// this step's pairs within h, filtered from the candidates
+    Pairs,
+    /// summation density (fluid, and the wall from the fluid–wall pairs)
+    Density,
+    /// pressure, viscosity and pairwise forces, fluid and wall
+    Forces,
+    /// the leapfrog's kick and drift
+    Integrate,
+}
+
 /// Where and when a run blew up.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Instability {
@@ -371,6 +386,63 @@ impl<const D: usize> Simulation<D> {
         }
         self.max_acc = max_a2.sqrt();
         Ok(())
+    }
+
+    /// Run one phase of a step on the current state, for benchmarks of where a step's time
+    /// goes. The phases repeat work a step does once; their sum is about one step.
+    pub fn run_phase(&mut self, phase: Phase) {
+        let h = self.params.kernel.h();
+        match phase {
+            Phase::Neighbours => {
+                let hs = h * (1.0 + self.params.skin);
+                self.fluid_grid.rebuild(&self.fluid.pos, hs);
+                self.ff_cand
+                    .rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
+                if self.plan.wall {
+                    self.fw_cand
+                        .rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
+                }
+            }
+            Phase::Pairs => {
+                self.ff
+                    .filter_from(&self.ff_cand, &self.fluid.pos, &self.fluid.pos, h);
+                if self.plan.wall {
+                    self.fw
+                        .filter_from(&self.fw_cand, &self.fluid.pos, &self.wall.pos, h);
+                }
+            }
+            Phase::Density => {
+                self.density();
+                if self.plan.wall {
+                    self.wall_density();
+                }
+            }
+            Phase::Forces => {
+                match (self.plan.viscosity, self.plan.cohesion) {
+                    (true, true) => self.forces::<true, true>(),
+                    (true, false) => self.forces::<true, false>(),
+                    (false, true) => self.forces::<false, true>(),
+                    (false, false) => self.forces::<false, false>(),
+                }
+                if self.plan.wall {
+                    if self.plan.viscosity {
+                        self.wall_forces::<true>();
+                    } else {
+                        self.wall_forces::<false>();
+                    }
+                }
+            }
+            Phase::Integrate => {
+                // a zero-length kick and drift: the same memory traffic, the state unchanged
+                integrate::kick_drift(
+                    &mut self.fluid.pos,
+                    &mut self.fluid.vel_half,
+                    &self.fluid.acc,
+                    0.0,
+                    0.0,
+                );
+            }
+        }
     }
 
     /// a(t) from r(t) and v(t).
