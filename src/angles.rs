@@ -446,6 +446,10 @@ mod tests {
 
     /// Centre (on the wall normal) and radius of a circle through (0, ±l/2) meeting the wall
     /// x = 0 at `theta` degrees through the liquid.
+    pub fn cap_pub(theta: f64, l: f64) -> (f64, f64) {
+        cap(theta, l)
+    }
+
     fn cap(theta: f64, l: f64) -> (f64, f64) {
         let t = theta.to_radians();
         let r = 0.5 * l / t.sin();
@@ -641,5 +645,91 @@ mod tests {
             measure::<2>(&far, &MeasureOptions::default()),
             Err(MeasureError::NoWallContact(_))
         ));
+    }
+}
+
+#[cfg(test)]
+mod flattened {
+    use super::tests::*;
+    use super::*;
+
+    /// Lower half: an ellipse with semi-axes (a, b), b < a (flattened like a droplet under
+    /// gravity), through the contact point (0, −L/2), centre on z = 0; upper half a circular cap
+    /// with angle `tr`. Returns the points and the exact advancing angle.
+    fn flattened(l: f64, cx: f64, b_over_a: f64, tr: f64, seed: u64) -> (Vec<[f64; 2]>, f64) {
+        // (cx/a)² + (l/2b)² = 1 with b = k a  →  a² = cx² + (l/2k)²
+        let k = b_over_a;
+        let a = (cx * cx + (l / (2.0 * k)).powi(2)).sqrt();
+        let b = k * a;
+        let (cr, rr) = cap_pub(tr, l);
+        // tangent at (0, −l/2): gradient (−2cx/a², −l/b²)·½ → tangent (l/b², −cx/a²)·sign
+        let g = [-cx / (a * a), -(l / 2.0) / (b * b)];
+        let mut t = [-g[1], g[0]];
+        if t[0] < 0.0 {
+            t = [-t[0], -t[1]];
+        }
+        let n = (t[0] * t[0] + t[1] * t[1]).sqrt();
+        let exact = (t[1] / n).acos().to_degrees();
+        let off = 0.37 * seed as f64 % 1.0;
+        let m = (a.max(rr) * 3.0) as i64;
+        let mut pts = Vec::new();
+        for i in 0..m {
+            for kk in -m..=m {
+                let (x, z) = (i as f64 + 0.5, kk as f64 + off);
+                let inside = if z < 0.0 {
+                    ((x - cx) / a).powi(2) + (z / b).powi(2) <= 1.0
+                } else {
+                    (x - cr).powi(2) + z * z <= rr * rr
+                };
+                if inside {
+                    pts.push([x, z]);
+                }
+            }
+        }
+        (pts, exact)
+    }
+
+    /// Not circular caps: elliptic lower sides (b/a = 0.6–0.8) of 30 particle spacings
+    /// contact length. The circle fit's error there is a few degrees and stays within about
+    /// twice its reported ± (plus 3°); smaller windows do worse (the lattice staircase), which
+    /// is why the default windows stay. `cargo test --release -- --nocapture elliptic` prints
+    /// the table of the README.
+    #[test]
+    fn elliptic_lower_sides_stay_within_the_reported_uncertainty() {
+        let mut mae = [0.0; 3];
+        for &(cx, k) in &[
+            (5.0, 0.6),
+            (10.0, 0.6),
+            (5.0, 0.8),
+            (10.0, 0.8),
+            (15.0, 0.7),
+        ] {
+            let (pts, exact) = flattened(30.0, cx, k, 60.0, 1);
+            for (w, windows) in [
+                vec![0.3, 0.35, 0.4, 0.45, 0.5],
+                vec![0.15, 0.2, 0.25, 0.3],
+                vec![0.1, 0.125, 0.15, 0.175, 0.2],
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let opts = MeasureOptions {
+                    windows: windows.clone(),
+                    ..Default::default()
+                };
+                let a = measure::<2>(&pts, &opts).unwrap();
+                let e = a.advancing.deg - exact;
+                mae[w] += e.abs() / 5.0;
+                eprintln!(
+                    "centre {cx}, b/a {k}: exact θA {exact:.1}°, windows from {}: {:.1}° ± {:.1}° (error {e:+.1}°)",
+                    windows[0], a.advancing.deg, a.advancing.err_deg
+                );
+                if w == 0 {
+                    assert!(e.abs() <= 2.0 * a.advancing.err_deg + 3.0, "{cx} {k}: {e}");
+                }
+            }
+        }
+        eprintln!("mean absolute error by window set: {mae:?}");
+        assert!(mae[0] < mae[1] && mae[0] < mae[2], "{mae:?}");
     }
 }
