@@ -67,7 +67,7 @@ fn steps(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    config = Criterion::default().without_plots().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
     targets = steps
 }
 criterion_main!(benches);
