@@ -405,6 +405,24 @@ impl Config {
             }
             None => None,
         };
+        Self::resolve_table(dim, file_table, sets)
+    }
+
+    /// A configuration written by [`Config::to_toml`] (perhaps by an older version, without
+    /// the keys added since), overlaid on the defaults as a file would be.
+    pub fn from_toml_text(text: &str) -> Result<Self, ConfigError> {
+        let t: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "(text)".into(),
+            msg: e.message().to_string(),
+        })?;
+        Self::resolve_table(None, Some(t), &[])
+    }
+
+    fn resolve_table(
+        dim: Option<usize>,
+        file_table: Option<toml::Table>,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
         let file_dim = file_table
             .as_ref()
             .and_then(|t| t.get("scene"))

@@ -103,8 +103,14 @@ fn inner(a: RegressArgs) -> Result<ExitCode, String> {
         );
         let res = pool.install(|| regress::run_case(def, cfg, &obs));
         let base = old.as_ref().and_then(|b| b.case(&def.name));
+        // the baseline's configuration read as a file over today's defaults, so a key added
+        // since (at its default) is no change
         if let Some(b) = base
-            && b.config != res.config
+            && dropcal::config::Config::from_toml_text(&b.config)
+                .map(|c| c.to_toml())
+                .ok()
+                .as_ref()
+                != Some(&res.config)
         {
             changed_config.push(def.name.clone());
         }

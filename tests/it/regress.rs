@@ -112,6 +112,19 @@ fn a_stricter_baseline_fails_with_the_worsened_row() {
     let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "100"]);
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("STATUS FLIPPED"), "{out}");
+    // a baseline written before a configuration key existed still compares (the key at its
+    // default is no change)
+    edit_baseline(&paths[1], |v| {
+        let c = v["cases"][0]["config"]
+            .as_str()
+            .unwrap()
+            .replace("early_stop = false\n", "");
+        assert!(!c.contains("early_stop"));
+        v["cases"][0]["config"] = serde_json::json!(c);
+    });
+    let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "100"]);
+    assert!(!out.contains("differs from its baseline"), "{out}");
+    assert_eq!(code, 1, "still the flipped status: {out}");
     // a case whose configuration changed cannot be compared
     std::fs::write(dir.join("tiny.toml"), "[run]\nt_end = 0.0021\n").unwrap();
     let (code, out, _) = regress(&paths, &["--no-history", "--tolerance", "100"]);
