@@ -581,6 +581,23 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
     })
 }
 
+/// cos θR − cos θA: the contact-angle hysteresis that can hold a droplet on a wall.
+pub fn hysteresis(receding_deg: f64, advancing_deg: f64) -> f64 {
+    receding_deg.to_radians().cos() - advancing_deg.to_radians().cos()
+}
+
+/// Furmidge's retention factor k = m g / (σ w (cos θR − cos θA)) of a 3D droplet of weight
+/// `weight` (N) held at contact width `width` (m); about 1–1.6 in experiments.
+pub fn furmidge_k(weight: f64, sigma: f64, width: f64, hysteresis: f64) -> f64 {
+    weight / (sigma * width * hysteresis)
+}
+
+/// The 2D balance ρgA / (σ (cos θR − cos θA)) per unit depth: exactly 1 for a droplet held by
+/// its contact angles (the weight per unit depth against the two contact lines' pull).
+pub fn balance_2d(weight_per_depth: f64, sigma: f64, hysteresis: f64) -> f64 {
+    weight_per_depth / (sigma * hysteresis)
+}
+
 /// A check's verdict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -860,11 +877,11 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     if let Some(r) = &ret {
         let held = r.status.as_deref() == Some("retent");
         let dcos = match (r.receding_deg, r.advancing_deg) {
-            (Some(a), Some(b)) => a.to_radians().cos() - b.to_radians().cos(),
+            (Some(a), Some(b)) => hysteresis(a, b),
             _ => f64::NAN,
         };
         if dim == 3 {
-            let k = r.weight / (sigma * r.width_m * dcos);
+            let k = furmidge_k(r.weight, sigma, r.width_m, dcos);
             let mut c = Check::ratio(
                 format!(
                     "Furmidge k = m g / (σ_eff w (cos θR − cos θA)), {} mg",
@@ -900,7 +917,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
             let mut c = Check::ratio(
                 format!("ρgA / (σ_eff (cos θR − cos θA)), {} mg", r.mass_mg),
                 if held {
-                    r.weight / (sigma * dcos)
+                    balance_2d(r.weight, sigma, dcos)
                 } else {
                     f64::NAN
                 },
@@ -1009,6 +1026,20 @@ mod tests {
         assert!(n >= 4, "{n}");
         assert!((wd / w - 1.0).abs() < 0.03, "{wd}");
         assert!((gm / g - 1.0).abs() < 0.15, "{gm}");
+    }
+
+    #[test]
+    fn the_retention_balances_follow_their_formulas() {
+        // θR = 60°, θA = 90°: cos θR − cos θA = ½
+        let h = hysteresis(60.0, 90.0);
+        assert!((h - 0.5).abs() < 1e-12);
+        // 10 mg, σ = 0.072 N/m, w = 2.72 mm: k = 9.8e-5 / (0.072 · 2.72e-3 · 0.5) ≈ 1.0
+        let k = furmidge_k(10e-6 * 9.8, 0.072, 2.72e-3, h);
+        assert!((k - 9.8e-5 / (0.072 * 2.72e-3 * 0.5)).abs() < 1e-12 && (k - 1.0).abs() < 0.01);
+        // 2D: a droplet whose weight per depth equals σ·Δcos is exactly balanced
+        assert!((balance_2d(0.036, 0.072, h) - 1.0).abs() < 1e-12);
+        // no hysteresis, no hold: the factor is infinite or negative
+        assert!(furmidge_k(1e-4, 0.072, 3e-3, hysteresis(70.0, 60.0)) < 0.0);
     }
 
     #[test]
