@@ -135,6 +135,9 @@ pub struct SphSimulator {
     pub store: Store,
     /// simulations actually run (not found in the store) by this process
     pub ran: std::sync::atomic::AtomicUsize,
+    /// jitter seeds each mass is simulated with (`--seeds N`: the base seed and the N − 1 after
+    /// it); one outcome per mass is their average ([`average_seeds`])
+    pub seeds: Vec<u64>,
 }
 
 impl SphSimulator {
@@ -153,7 +156,74 @@ impl SphSimulator {
 
 impl Simulator for SphSimulator {
     fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
-        let cfg = self.config(p, mass_mg);
+        if self.seeds.len() <= 1 {
+            return self.simulate_seed(p, mass_mg, self.base.scene.seed);
+        }
+        let each: Vec<SimOutcome> = self
+            .seeds
+            .par_iter()
+            .map(|&s| self.simulate_seed(p, mass_mg, s))
+            .collect();
+        average_seeds(&each)
+    }
+}
+
+/// One outcome from the same mass simulated with several jitter seeds: any run that failed
+/// makes the whole a failure (it is penalised as one); otherwise the angles are the means, each
+/// with the uncertainty √(sd²/N + Σeᵢ²/N²) (the seeds' scatter and their own ±), and the status
+/// is the majority's (a tie goes to the first seed's).
+pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
+    if let Some(f) = each.iter().find(|o| !o.stable || o.receding_deg.is_none()) {
+        return f.clone();
+    }
+    let n = each.len() as f64;
+    let avg = |v: fn(&SimOutcome) -> Option<f64>, e: fn(&SimOutcome) -> Option<f64>| {
+        let xs: Vec<f64> = each.iter().filter_map(v).collect();
+        if xs.len() != each.len() {
+            return (None, None);
+        }
+        let m = xs.iter().sum::<f64>() / n;
+        let var = if each.len() > 1 {
+            xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        let own: f64 = each.iter().filter_map(e).map(|x| x * x).sum();
+        (Some(m), Some((var / n + own / (n * n)).sqrt()))
+    };
+    let (r, re) = avg(|o| o.receding_deg, |o| o.receding_err_deg);
+    let (a, ae) = avg(|o| o.advancing_deg, |o| o.advancing_err_deg);
+    let moving = each
+        .iter()
+        .filter(|o| o.status == Some(crate::status::Status::Moving))
+        .count();
+    let retent = each
+        .iter()
+        .filter(|o| o.status == Some(crate::status::Status::Retent))
+        .count();
+    let status = match moving.cmp(&retent) {
+        std::cmp::Ordering::Greater => Some(crate::status::Status::Moving),
+        std::cmp::Ordering::Less => Some(crate::status::Status::Retent),
+        std::cmp::Ordering::Equal => each[0].status,
+    };
+    SimOutcome {
+        mass_mg: each[0].mass_mg,
+        stable: true,
+        receding_deg: r,
+        advancing_deg: a,
+        receding_err_deg: re,
+        advancing_err_deg: ae,
+        status,
+        instability: None,
+        wall_time_s: each.iter().map(|o| o.wall_time_s).sum(),
+    }
+}
+
+impl SphSimulator {
+    /// One simulation of one mass with one seed, from the store when it finished before.
+    fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+        let mut cfg = self.config(p, mass_mg);
+        cfg.scene.seed = seed;
         if let Some(o) = self.store.get(&cfg) {
             return o;
         }
@@ -572,6 +642,42 @@ mod tests {
                 .contains("fixed")
         );
         assert!("simplex".parse::<Method>().is_err());
+    }
+
+    #[test]
+    fn seeds_average_to_one_outcome() {
+        use crate::status::Status;
+        let o = |r: f64, a: f64, e: f64, s: Status| SimOutcome {
+            mass_mg: 10.0,
+            stable: true,
+            receding_deg: Some(r),
+            advancing_deg: Some(a),
+            receding_err_deg: Some(e),
+            advancing_err_deg: Some(e),
+            status: Some(s),
+            instability: None,
+            wall_time_s: 1.0,
+        };
+        let m = average_seeds(&[
+            o(50.0, 80.0, 3.0, Status::Retent),
+            o(60.0, 90.0, 4.0, Status::Moving),
+            o(70.0, 100.0, 0.0, Status::Moving),
+        ]);
+        assert_eq!(m.receding_deg, Some(60.0));
+        assert_eq!(m.advancing_deg, Some(90.0));
+        // sd = 10: √(100/3 + (9 + 16)/9)
+        let e = (100.0f64 / 3.0 + 25.0 / 9.0).sqrt();
+        assert!((m.receding_err_deg.unwrap() - e).abs() < 1e-12);
+        assert_eq!(m.status, Some(Status::Moving), "majority");
+        assert_eq!(m.wall_time_s, 3.0);
+        // a tie goes to the first seed; one failed run fails the whole
+        let tie = average_seeds(&[
+            o(1.0, 1.0, 0.0, Status::Retent),
+            o(1.0, 1.0, 0.0, Status::Moving),
+        ]);
+        assert_eq!(tie.status, Some(Status::Retent));
+        let f = SimOutcome::failed(10.0, "blew up".into(), 1.0);
+        assert!(!average_seeds(&[o(1.0, 1.0, 0.0, Status::Retent), f]).stable);
     }
 
     #[test]

@@ -116,6 +116,10 @@ struct CalibrateArgs {
     /// worker threads (default: all cores)
     #[arg(long)]
     threads: Option<usize>,
+    /// simulate every mass with this many jitter seeds (the configured one and those after it)
+    /// and fit their average: N times the cost, a less noisy objective
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
     /// at the end, run the quick physical validation of the best parameters (`dropcal validate
     /// --quick`, about a minute in 3D) into OUT/validation; the report includes it
     #[arg(long)]
@@ -325,6 +329,9 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         None => Vec::new(),
     };
     let method: calibrate::Method = a.method.parse()?;
+    if a.seeds == 0 {
+        return Err("--seeds must be at least 1".into());
+    }
     if a.budget == 0 {
         return Err("--budget must be at least 1".into());
     }
@@ -410,6 +417,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         base: base.clone(),
         store,
         ran: Default::default(),
+        seeds: (0..a.seeds as u64).map(|k| base.scene.seed + k).collect(),
     };
     let started = std::time::Instant::now();
     let bar = progress_bar_n(a.budget as u64);
@@ -483,6 +491,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         "method": settings.method,
         "budget": settings.budget,
         "seed": settings.seed,
+        "jitter_seeds": sim.seeds,
         "fitted_masses_mg": fit,
         "holdout_masses_mg": holdout,
         "space": settings.space,
@@ -604,7 +613,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             holdout, h.mean_dev_receding_pct, h.mean_dev_advancing_pct, h.wrong_status, h.failed
         );
     }
-    let requested = cal.evaluations.len() * fit.len() + holdout.len();
+    let requested = (cal.evaluations.len() * fit.len() + holdout.len()) * a.seeds;
     println!(
         "{ran} simulations run, {} taken from the store ({} were stored before); {:.0} s; results in {}",
         requested.saturating_sub(ran),

@@ -356,6 +356,46 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
 }
 
 #[test]
+fn several_seeds_simulate_each_mass_once_per_seed() {
+    let out = tmp("cal-seeds");
+    let o = out.to_str().unwrap();
+    let args = [
+        "calibrate",
+        "--dim",
+        "2",
+        "--masses",
+        "10,30",
+        "--budget",
+        "1",
+        "--seeds",
+        "2",
+        "--set",
+        "run.t_end=0.005",
+        "--out",
+        o,
+    ];
+    let (code, stdout, err) = dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("4 simulations run, 0 taken from the store"),
+        "{stdout}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["jitter_seeds"], serde_json::json!([1, 2]));
+    let (code, stdout, _) = dropcal(&args);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.contains("0 simulations run, 4 taken from the store"),
+        "{stdout}"
+    );
+    let (code, _, err) = dropcal(&["calibrate", "--dim", "2", "--seeds", "0", "--out", o]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--seeds"), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
 fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
     let out = tmp("cal-hold");
     let args = [
