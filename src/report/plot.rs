@@ -516,10 +516,24 @@ impl Figure for History<'_> {
             .y_label_area_size(55)
             .build_cartesian_2d(0.5..n + 0.5, 0.0..ymax * 1.4 + 1.0)
             .map_err(err)?;
+        // each run labelled by its commit (the time is in history.csv)
+        let commit_of = |x: &f64| {
+            let k = x.round();
+            if (x - k).abs() > 1e-6 {
+                return String::new();
+            }
+            self.points
+                .iter()
+                .find(|p| p.0 as f64 == k)
+                .map(|p| format!("{} {}", p.0, p.4.chars().take(7).collect::<String>()))
+                .unwrap_or_default()
+        };
         chart
             .configure_mesh()
-            .x_desc("regress run (see history.csv for its time and commit)")
+            .x_desc("regress run and its commit")
             .y_desc("mean deviation (%)")
+            .x_labels(self.points.iter().map(|p| p.0).max().unwrap_or(1) + 2)
+            .x_label_formatter(&commit_of)
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(err)?;

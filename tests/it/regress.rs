@@ -75,6 +75,17 @@ fn a_baseline_round_trips_and_an_unchanged_one_passes() {
         "header + one row per run: {history}"
     );
     assert!(history.starts_with("time_utc,commit,case,"));
+    // the history's figure
+    let (code, _, err) = dropcal(&[
+        "report",
+        "--history",
+        &paths[2],
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::metadata(dir.join("history.png")).unwrap().len() > 0);
+    assert!(std::fs::metadata(dir.join("history.svg")).unwrap().len() > 0);
     std::fs::remove_dir_all(&dir).ok();
 }
 
