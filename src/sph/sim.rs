@@ -388,8 +388,8 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// Run one phase of a step on the current state, for benchmarks of where a step's time
-    /// goes. The phases repeat work a step does once; their sum is about one step.
+    /// Run one phase of a step on the current state: the step is built from them, and
+    /// benchmarks call them one by one to see where a step's time goes.
     pub fn run_phase(&mut self, phase: Phase) {
         let h = self.params.kernel.h();
         match phase {
@@ -445,32 +445,20 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// a(t) from r(t) and v(t).
+    /// a(t) from r(t) and v(t): the phases of [`Self::run_phase`] in order, with the
+    /// candidate lists rebuilt only when needed, the wet state after the pairs and the pressures
+    /// after the density.
     fn accelerations(&mut self) {
-        let h = self.params.kernel.h();
         if self.needs_rebuild() {
-            let hs = h * (1.0 + self.params.skin);
-            self.fluid_grid.rebuild(&self.fluid.pos, hs);
-            self.ff_cand
-                .rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
-            if self.plan.wall {
-                self.fw_cand
-                    .rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
-            }
+            self.run_phase(Phase::Neighbours);
             self.pos_at_build.clone_from(&self.fluid.pos);
             self.rebuilds += 1;
         }
-        self.ff
-            .filter_from(&self.ff_cand, &self.fluid.pos, &self.fluid.pos, h);
+        self.run_phase(Phase::Pairs);
         if self.plan.wall {
-            self.fw
-                .filter_from(&self.fw_cand, &self.fluid.pos, &self.wall.pos, h);
             self.update_wet();
         }
-        self.density();
-        if self.plan.wall {
-            self.wall_density();
-        }
+        self.run_phase(Phase::Density);
         let eos = self.params.eos;
         self.fluid
             .p
@@ -485,19 +473,7 @@ impl<const D: usize> Simulation<D> {
                 .zip(&self.fluid.rho)
                 .map(|(p, r)| p / (r * r)),
         );
-        match (self.plan.viscosity, self.plan.cohesion) {
-            (true, true) => self.forces::<true, true>(),
-            (true, false) => self.forces::<true, false>(),
-            (false, true) => self.forces::<false, true>(),
-            (false, false) => self.forces::<false, false>(),
-        }
-        if self.plan.wall {
-            if self.plan.viscosity {
-                self.wall_forces::<true>();
-            } else {
-                self.wall_forces::<false>();
-            }
-        }
+        self.run_phase(Phase::Forces);
         if self.t >= self.params.t_gravity {
             let g = self.params.gravity;
             self.fluid.acc.par_iter_mut().for_each(|a| axpy(a, 1.0, &g));
