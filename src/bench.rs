@@ -15,7 +15,7 @@ use crate::calibrate::objective::deviation_pct;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
-use crate::run::{self, RunOptions};
+use crate::run;
 use crate::sph::integrate;
 use crate::validate::kirkwood_buff_sigma;
 use serde::Serialize;
@@ -216,10 +216,7 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
         return blank(base, 0.0);
     };
     let started = std::time::Instant::now();
-    let res = match cfg.scene.dim {
-        2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
-        _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {}).map(|r| r.summary),
-    };
+    let res = run::simulate_any(&cfg, false).map(|r| r.summary);
     let Ok(s) = res else {
         return blank(&cfg, started.elapsed().as_secs_f64());
     };

@@ -278,6 +278,34 @@ pub fn measure_angles<const D: usize>(
     angles::measure::<D>(&sim.fluid.pos, &opts)
 }
 
+/// The dimension-free part of a run's result, for callers that take the dimension from the
+/// configuration.
+pub struct Finished {
+    pub summary: Summary,
+    pub samples: Vec<Sample>,
+    /// total fluid mass (kg, or kg/m in 2D)
+    pub fluid_mass: f64,
+    /// the figure data, when asked for
+    pub detail: Option<Detail>,
+}
+
+/// [`simulate`] in the dimension of `cfg`, without an observer, keeping what needs no `D`.
+pub fn simulate_any(cfg: &Config, with_detail: bool) -> Result<Finished, RunError> {
+    fn keep<const D: usize>(r: RunResult<D>, with_detail: bool) -> Finished {
+        Finished {
+            detail: with_detail.then(|| detail(&r)),
+            fluid_mass: r.sim.params.m_fluid * r.sim.fluid.len() as f64,
+            summary: r.summary,
+            samples: r.samples,
+        }
+    }
+    let opts = RunOptions::default();
+    match cfg.scene.dim {
+        2 => simulate::<2>(cfg, &opts, &mut |_| {}).map(|r| keep(r, with_detail)),
+        _ => simulate::<3>(cfg, &opts, &mut |_| {}).map(|r| keep(r, with_detail)),
+    }
+}
+
 /// The data of the time and side-view figures of a finished run (see [`Detail`]).
 pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
     let cfg = &res.config;
@@ -286,7 +314,8 @@ pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
         ..Default::default()
     };
     let pos = &res.sim.fluid.pos;
-    let side = if pos.len() >= 2 {
+    // a run that blew up may have non-finite positions, which have no side view
+    let side = if pos.len() >= 2 && pos.iter().flatten().all(|x| x.is_finite()) {
         angles::profile::<D>(pos, &opts).0
     } else {
         Vec::new()

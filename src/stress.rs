@@ -8,7 +8,7 @@
 
 use crate::config::Config;
 use crate::output::write_atomic;
-use crate::run::{self, RunOptions, Sample};
+use crate::run::{self, Sample};
 use crate::sph::integrate;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -241,22 +241,7 @@ pub fn run_one(
             );
         }
     };
-    let res = match dim {
-        2 => run::simulate::<2>(&cfg, &RunOptions::default(), &mut |_| {}).map(|x| {
-            (
-                x.summary,
-                x.samples,
-                x.sim.params.m_fluid * x.sim.fluid.len() as f64,
-            )
-        }),
-        _ => run::simulate::<3>(&cfg, &RunOptions::default(), &mut |_| {}).map(|x| {
-            (
-                x.summary,
-                x.samples,
-                x.sim.params.m_fluid * x.sim.fluid.len() as f64,
-            )
-        }),
-    };
+    let res = run::simulate_any(&cfg, false).map(|x| (x.summary, x.samples, x.fluid_mass));
     match res {
         Err(e) => {
             let (step, time) = match &e {

@@ -459,10 +459,7 @@ pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> V
             c.run.t_end = t_end;
             c.measure.angle_window = 0.25;
             let predicted = (2.0 * r - 1.0).clamp(-1.0, 1.0).acos().to_degrees();
-            let res = match c.scene.dim {
-                2 => run::simulate::<2>(&c, &RunOptions::default(), &mut |_| {}).map(|x| x.summary),
-                _ => run::simulate::<3>(&c, &RunOptions::default(), &mut |_| {}).map(|x| x.summary),
-            };
+            let res = run::simulate_any(&c, false).map(|x| x.summary);
             match res {
                 Ok(s) if s.stable => {
                     let (a, b) = (s.receding_deg, s.advancing_deg);

@@ -15,7 +15,7 @@ pub mod store;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::report::detail::Detail;
-use crate::run::{self, RunOptions};
+use crate::run;
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::ParticleSwarm;
@@ -243,12 +243,7 @@ impl SphSimulator {
 /// and the data of its figures.
 pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
     let started = Instant::now();
-    let res = match cfg.scene.dim {
-        2 => run::simulate::<2>(cfg, &RunOptions::default(), &mut |_| {})
-            .map(|r| (run::detail(&r), r.summary)),
-        _ => run::simulate::<3>(cfg, &RunOptions::default(), &mut |_| {})
-            .map(|r| (run::detail(&r), r.summary)),
-    };
+    let res = run::simulate_any(cfg, true).map(|r| (r.detail, r.summary));
     let mass_mg = cfg.scene.mass_mg;
     match res {
         Ok((detail, s)) => (
@@ -263,7 +258,7 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
                 instability: s.instability.map(|i| i.to_string()),
                 wall_time_s: started.elapsed().as_secs_f64(),
             },
-            Some(detail),
+            detail,
         ),
         Err(e) => (
             SimOutcome::failed(mass_mg, e.to_string(), started.elapsed().as_secs_f64()),
