@@ -48,9 +48,10 @@ pub fn bench(a: BenchArgs) -> ExitCode {
         Ok(c) => c,
         Err(e) => return input_error(e),
     };
-    if a.threads == Some(0) {
-        return input_error("--threads must be at least 1");
-    }
+    let pool = match super::thread_pool(a.threads) {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
     let obs = match experiment::load(&a.data) {
         Ok(o) => o,
         Err(e) => return input_error(e),
@@ -60,13 +61,6 @@ pub fn bench(a: BenchArgs) -> ExitCode {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/bench-{dim}d-{}mg", a.mass)));
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(p) => p,
-        Err(e) => return input_error(e),
-    };
     let points = bench::plan(a.quick);
     eprintln!("{} runs, one after the other …", points.len());
     let rows = pool.install(|| bench::run_all(&cfg, &points, &obs));

@@ -335,9 +335,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
     if a.budget == 0 {
         return Err("--budget must be at least 1".into());
     }
-    if a.threads == Some(0) {
-        return Err("--threads must be at least 1".into());
-    }
+    let pool = thread_pool(a.threads)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
     let with_data: Vec<String> = obs.iter().map(|o| format!("{}", o.mass_mg)).collect();
     for m in masses.iter().chain(&holdout) {
@@ -406,10 +404,6 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         start,
         masses: fit.clone(),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| e.to_string())?;
     let store = calibrate::store::Store::open(&out.join("store"))
         .map_err(|e| format!("{}: {e}", out.display()))?;
     let stored_before = store.len();
@@ -638,6 +632,17 @@ fn progress_bar_n(n: u64) -> Option<indicatif::ProgressBar> {
     Some(b)
 }
 
+/// The worker pool of `--threads N` (all cores when not given); 0 threads is bad input.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    if threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| format!("thread pool: {e}"))
+}
+
 pub fn input_error(msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(EXIT_INPUT)
@@ -661,9 +666,10 @@ fn simulate(a: SimulateArgs) -> ExitCode {
     if a.steps == Some(0) {
         return input_error("--steps must be at least 1");
     }
-    if a.threads == Some(0) {
-        return input_error("--threads must be at least 1");
-    }
+    let pool = match thread_pool(a.threads) {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "reports/runs/sim-{}d-{}mg",
@@ -674,13 +680,6 @@ fn simulate(a: SimulateArgs) -> ExitCode {
         max_steps: a.steps,
         vtk_every: a.vtk_every,
         vtk_dir: (a.vtk_every > 0).then(|| out.join("vtk")),
-    };
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(p) => p,
-        Err(e) => return input_error(format!("thread pool: {e}")),
     };
     let bar = progress_bar();
     let mut observer = |p: &Progress| {

@@ -55,9 +55,7 @@ fn inner(a: RegressArgs) -> Result<ExitCode, String> {
             a.tolerance
         ));
     }
-    if a.threads == Some(0) {
-        return Err("--threads must be at least 1".into());
-    }
+    let pool = super::thread_pool(a.threads)?;
     let defs = regress::load_cases(&a.cases)?;
     for n in &a.case {
         if !defs.iter().any(|d| &d.name == n) {
@@ -83,10 +81,6 @@ fn inner(a: RegressArgs) -> Result<ExitCode, String> {
         Err(_) if a.update_baseline && !a.baseline.exists() => None,
         Err(e) => return Err(e),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| e.to_string())?;
     let mut results = Vec::new();
     let mut failed = false;
     let mut changed_config = Vec::new();

@@ -41,9 +41,10 @@ pub fn stress(a: StressArgs) -> ExitCode {
             a.mass
         ));
     }
-    if a.threads == Some(0) {
-        return input_error("--threads must be at least 1");
-    }
+    let pool = match super::thread_pool(a.threads) {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
     let t_end = a.t_end.unwrap_or(if a.quick { 0.005 } else { 0.02 });
     let mut base = vec![
         format!("scene.mass_mg={:?}", a.mass),
@@ -59,13 +60,6 @@ pub fn stress(a: StressArgs) -> ExitCode {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/stress-{dim}d")));
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(p) => p,
-        Err(e) => return input_error(e),
-    };
     eprintln!(
         "{} runs of {t_end} s (long sweep: its own length) …",
         runs.len()

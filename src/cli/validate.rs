@@ -34,21 +34,15 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         Ok(c) => c,
         Err(e) => return input_error(e),
     };
-    if a.threads == Some(0) {
-        return input_error("--threads must be at least 1");
-    }
+    let pool = match super::thread_pool(a.threads) {
+        Ok(p) => p,
+        Err(e) => return input_error(e),
+    };
     let dim = cfg.scene.dim;
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/validate-{dim}d")));
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(p) => p,
-        Err(e) => return input_error(e),
-    };
     let started = std::time::Instant::now();
     eprintln!(
         "validating the {dim}D parameter set{} …",
