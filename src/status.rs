@@ -48,22 +48,40 @@ pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
         return None;
     }
     let nf = n as f64;
+    let (intercept, slope, _) = fit_line(t, y)?;
     let tm = t.iter().sum::<f64>() / nf;
-    let ym = y.iter().sum::<f64>() / nf;
     let stt: f64 = t.iter().map(|x| (x - tm).powi(2)).sum();
-    if stt <= 0.0 {
-        return None;
-    }
-    let sty: f64 = t.iter().zip(y).map(|(a, b)| (a - tm) * (b - ym)).sum();
-    let slope = sty / stt;
     let rss: f64 = t
         .iter()
         .zip(y)
-        .map(|(a, b)| (b - ym - slope * (a - tm)).powi(2))
+        .map(|(a, b)| (b - intercept - slope * a).powi(2))
         .sum();
     let se = (rss / (nf - 2.0) / stt).sqrt();
     let tq = StudentsT::new(0.0, 1.0, nf - 2.0).ok()?.inverse_cdf(0.975);
     Some((slope, tq * se))
+}
+
+/// Least-squares line y = a + b x; (a, b, r²).
+pub fn fit_line(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    let n = x.len() as f64;
+    if x.len() < 2 {
+        return None;
+    }
+    let mx = x.iter().sum::<f64>() / n;
+    let my = y.iter().sum::<f64>() / n;
+    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let syy: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
+    if sxx == 0.0 {
+        return None;
+    }
+    let b = sxy / sxx;
+    let r2 = if syy > 0.0 {
+        sxy * sxy / (sxx * syy)
+    } else {
+        1.0
+    };
+    Some((my - b * mx, b, r2))
 }
 
 /// Classify from samples of time `t` (s) and centre-of-mass height `up` (m). `None` when fewer

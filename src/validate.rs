@@ -35,6 +35,7 @@ use crate::sph::neighbours::CellGrid;
 use crate::sph::pairwise::Profile;
 use crate::sph::sim::Simulation;
 use crate::sph::vector::Vector;
+use crate::status::fit_line;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -87,29 +88,6 @@ pub fn pair_virial_pressure<const D: usize>(
         .collect()
 }
 
-/// Least-squares line y = a + b x; (a, b, r²).
-pub fn fit_line(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
-    let n = x.len() as f64;
-    if x.len() < 2 {
-        return None;
-    }
-    let mx = x.iter().sum::<f64>() / n;
-    let my = y.iter().sum::<f64>() / n;
-    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let syy: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
-    if sxx == 0.0 {
-        return None;
-    }
-    let b = sxy / sxx;
-    let r2 = if syy > 0.0 {
-        sxy * sxy / (sxx * syy)
-    } else {
-        1.0
-    };
-    Some((my - b * mx, b, r2))
-}
-
 fn com<const D: usize>(pos: &[Vector<D>]) -> Vector<D> {
     let mut c = [0.0; D];
     for p in pos {
@@ -118,6 +96,15 @@ fn com<const D: usize>(pos: &[Vector<D>]) -> Vector<D> {
         }
     }
     c.map(|v| v / pos.len() as f64)
+}
+
+/// The particles within half the equivalent radius `r_eq` of the centre of mass: the
+/// interior, away from the surface, where pressures and densities are read.
+fn interior<const D: usize>(pos: &[Vector<D>], r_eq: f64) -> Vec<usize> {
+    let c = com(pos);
+    (0..pos.len())
+        .filter(|&i| (0..D).map(|d| (pos[i][d] - c[d]).powi(2)).sum::<f64>() < (0.5 * r_eq).powi(2))
+        .collect()
 }
 
 /// The l = 2 deformation: (I_up − mean of the other second moments) / trace, about the centre.
@@ -259,13 +246,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
 /// centre of mass.
 fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> (f64, f64, f64) {
     let f = &sim.fluid;
-    let c = com(&f.pos);
-    let inner: Vec<usize> = (0..f.len())
-        .filter(|&i| {
-            let r2: f64 = (0..D).map(|d| (f.pos[i][d] - c[d]).powi(2)).sum();
-            r2 < (0.5 * r_eq).powi(2)
-        })
-        .collect();
+    let inner = interior(&f.pos, r_eq);
     if inner.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);
     }
@@ -530,12 +511,7 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
     let n = f.len();
     let dx = cfg.dx();
     let r_eq = equivalent_radius(D, n, &cfg);
-    let c = com(&f.pos);
-    let inner: Vec<usize> = (0..n)
-        .filter(|&i| {
-            (0..D).map(|d| (f.pos[i][d] - c[d]).powi(2)).sum::<f64>() < (0.5 * r_eq).powi(2)
-        })
-        .collect();
+    let inner = interior(&f.pos, r_eq);
     let rho0 = cfg.fluid.rho0;
     let dens = if inner.is_empty() {
         f64::NAN
