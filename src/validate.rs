@@ -581,6 +581,17 @@ pub enum Verdict {
     NotApplicable,
 }
 
+impl Verdict {
+    /// Pass or warn by a test's outcome; not applicable when there was nothing to test.
+    pub fn judge(ok: Option<bool>) -> Self {
+        match ok {
+            Some(true) => Verdict::Pass,
+            Some(false) => Verdict::Warn,
+            None => Verdict::NotApplicable,
+        }
+    }
+}
+
 /// One row of the validation table.
 #[derive(Clone, Debug, Serialize)]
 pub struct Check {
@@ -604,13 +615,7 @@ impl Check {
         note: impl Into<String>,
     ) -> Self {
         let ratio = measured / expected;
-        let verdict = if !ratio.is_finite() {
-            Verdict::NotApplicable
-        } else if (lo..=hi).contains(&ratio) {
-            Verdict::Pass
-        } else {
-            Verdict::Warn
-        };
+        let verdict = Verdict::judge(ratio.is_finite().then(|| (lo..=hi).contains(&ratio)));
         Check {
             check: check.into(),
             measured,
@@ -779,13 +784,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         ),
     );
     c.ratio = f64::NAN;
-    c.verdict = if !c.measured.is_finite() {
-        Verdict::NotApplicable
-    } else if c.measured.abs() < 0.3 {
-        Verdict::Pass
-    } else {
-        Verdict::Warn
-    };
+    c.verdict = Verdict::judge(c.measured.is_finite().then(|| c.measured.abs() < 0.3));
     checks.push(c);
     checks.push(Check::ratio(
         "σ_eff / water's surface tension",
@@ -837,13 +836,11 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
                 e.ratio, e.spread_deg
             ),
         );
-        c.verdict = if !e.measured_deg.is_finite() {
-            Verdict::NotApplicable
-        } else if (e.measured_deg - e.predicted_deg).abs() <= 10.0 {
-            Verdict::Pass
-        } else {
-            Verdict::Warn
-        };
+        c.verdict = Verdict::judge(
+            e.measured_deg
+                .is_finite()
+                .then(|| (e.measured_deg - e.predicted_deg).abs() <= 10.0),
+        );
         checks.push(c);
     }
     let ret = retention(base, plan.retention_mass).ok();
@@ -919,11 +916,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
             (0.0, 1.0),
             format!("{} mg on the wall at the end", r.mass_mg),
         );
-        c.verdict = if r.interior_density_error <= 0.01 {
-            Verdict::Pass
-        } else {
-            Verdict::Warn
-        };
+        c.verdict = Verdict::judge(Some(r.interior_density_error <= 0.01));
         checks.push(c);
         checks.push(Check::ratio(
             "Mach number, largest speed / c (≤ 0.1)",
