@@ -34,7 +34,9 @@ fn bench_dim<const D: usize>(c: &mut Criterion, mass: f64) {
         let mut g = c.benchmark_group(format!("step_{D}d_{mass}mg"));
         g.throughput(Throughput::Elements(sim.fluid.len() as u64));
         g.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| pool.install(|| sim.step().expect("stable step")))
+            b.iter_custom(|iters| {
+                pool.install(|| timed(iters, || sim.step().expect("stable step")))
+            })
         });
         g.finish();
         // each phase on the same state; pairs/s for the pair passes (ff + fw pairs within h)
@@ -52,10 +54,22 @@ fn bench_dim<const D: usize>(c: &mut Criterion, mass: f64) {
             } else {
                 sim.fluid.len() as u64
             }));
-            g.bench_function(name, |b| b.iter(|| pool.install(|| sim.run_phase(phase))));
+            g.bench_function(name, |b| {
+                b.iter_custom(|iters| pool.install(|| timed(iters, || sim.run_phase(phase))))
+            });
         }
         g.finish();
     }
+}
+
+/// `iters` calls of `f`, timed inside the pool: entering a pool from outside costs tens of
+/// microseconds, which a simulation (run wholly inside its pool) never pays per step.
+fn timed<R>(iters: u64, mut f: impl FnMut() -> R) -> std::time::Duration {
+    let t = std::time::Instant::now();
+    for _ in 0..iters {
+        std::hint::black_box(f());
+    }
+    t.elapsed()
 }
 
 fn steps(c: &mut Criterion) {
