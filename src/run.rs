@@ -95,6 +95,8 @@ pub struct Summary {
     pub block_sides: Vec<usize>,
     pub plan: Plan,
     pub steps: u64,
+    /// how often the Verlet candidate lists were rebuilt (the rest of the steps only filter them)
+    pub neighbour_rebuilds: u64,
     pub t_end_s: f64,
     pub stop_reason: StopReason,
     pub wall_time_s: f64,
@@ -563,6 +565,7 @@ pub fn simulate<const D: usize>(
         block_sides: sc.sides.to_vec(),
         plan: sim.plan,
         steps: sim.steps(),
+        neighbour_rebuilds: sim.neighbour_rebuilds(),
         t_end_s: sim.time(),
         stop_reason: stop,
         wall_time_s: wall_time,
