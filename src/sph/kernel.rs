@@ -41,43 +41,28 @@ impl<const D: usize> Quintic<D> {
         self.h
     }
 
+    /// The three truncated powers' bases (3 − 3q)₊, (2 − 3q)₊, (1 − 3q)₊ of eq. 3.9. Clamping
+    /// at zero instead of branching on the piece keeps the pair loops free of data-dependent
+    /// jumps (a piece beyond its range adds exactly zero, so the values are the same).
+    #[inline(always)]
+    fn terms(&self, r: f64) -> (f64, f64, f64) {
+        let t = 3.0 * (r * self.inv_h);
+        (positive(3.0 - t), positive(2.0 - t), positive(1.0 - t))
+    }
+
     /// W(r) in 1/m^D.
     #[inline(always)]
     pub fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let a = 3.0 - 3.0 * q;
-        let mut s = a * a * a * a * a;
-        if q < 2.0 / 3.0 {
-            let b = 2.0 - 3.0 * q;
-            s -= 6.0 * b * b * b * b * b;
-            if q < 1.0 / 3.0 {
-                let c = 1.0 - 3.0 * q;
-                s += 15.0 * c * c * c * c * c;
-            }
-        }
+        let (a, b, c) = self.terms(r);
+        let s = a * a * a * a * a - 6.0 * b * b * b * b * b + 15.0 * c * c * c * c * c;
         self.alpha * s
     }
 
     /// dW/dr in 1/m^(D+1).
     #[inline(always)]
     pub fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let a = 3.0 - 3.0 * q;
-        let mut s = a * a * a * a;
-        if q < 2.0 / 3.0 {
-            let b = 2.0 - 3.0 * q;
-            s -= 6.0 * b * b * b * b;
-            if q < 1.0 / 3.0 {
-                let c = 1.0 - 3.0 * q;
-                s += 15.0 * c * c * c * c;
-            }
-        }
+        let (a, b, c) = self.terms(r);
+        let s = a * a * a * a - 6.0 * b * b * b * b + 15.0 * c * c * c * c;
         // d/dr (3 − 3r/h)^5 = −15/h (3 − 3r/h)^4
         -15.0 * self.inv_h * self.alpha * s
     }
@@ -88,6 +73,12 @@ impl<const D: usize> Quintic<D> {
     pub fn grad_factor(&self, r: f64) -> f64 {
         if r <= 0.0 { 0.0 } else { self.dw_dr(r) / r }
     }
+}
+
+/// max(x, 0) as a select, not a branch.
+#[inline(always)]
+fn positive(x: f64) -> f64 {
+    if x > 0.0 { x } else { 0.0 }
 }
 
 #[cfg(test)]

@@ -251,21 +251,26 @@ impl PairList {
             .zip(cand.chunks.par_iter())
             .zip(qpos.par_chunks(CHUNK))
             .for_each(|((out, cc), qs)| {
+                // Every candidate is written and the end advanced only when it is kept: about
+                // a quarter of the candidates lie outside h, a branch on that would be
+                // mispredicted as often.
                 out.start.clear();
-                out.j.clear();
-                out.r.clear();
                 out.start.push(0);
+                out.j.resize(cc.j.len(), 0);
+                out.r.resize(cc.j.len(), 0.0);
+                let mut n = 0;
                 for (k, p) in qs.iter().enumerate() {
                     let (js, _) = cc.of(k);
                     for &j in js {
                         let r2 = norm2(&sub(p, &ppos[j as usize]));
-                        if r2 < h2 {
-                            out.j.push(j);
-                            out.r.push(r2.sqrt());
-                        }
+                        out.j[n] = j;
+                        out.r[n] = r2.sqrt();
+                        n += usize::from(r2 < h2);
                     }
-                    out.start.push(out.j.len() as u32);
+                    out.start.push(n as u32);
                 }
+                out.j.truncate(n);
+                out.r.truncate(n);
             });
     }
 

@@ -18,11 +18,11 @@ impl Monaghan {
     /// Πᵢⱼ from vᵢⱼ·rᵢⱼ (m²/s), |rᵢⱼ|² (m²) and the two densities (kg/m³).
     #[inline(always)]
     pub fn pi(&self, vr: f64, r2: f64, rho_i: f64, rho_j: f64) -> f64 {
-        if vr >= 0.0 {
-            return 0.0;
-        }
+        // evaluated for every pair and then selected: about half the pairs approach, so a
+        // branch on the sign would be mispredicted half the time
         let phi = self.h * vr / (r2 + 0.01 * self.h * self.h);
-        (-self.alpha * self.c * phi + self.beta * phi * phi) / (0.5 * (rho_i + rho_j))
+        let pi = (-self.alpha * self.c * phi + self.beta * phi * phi) / (0.5 * (rho_i + rho_j));
+        if vr < 0.0 { pi } else { 0.0 }
     }
 
     /// Whether the term contributes at all (both coefficients zero: drop it from the plan).
