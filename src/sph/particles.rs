@@ -51,6 +51,9 @@ pub struct Wall<const D: usize> {
     pub rho_wall: Vec<f64>,
     pub rho: Vec<f64>,
     pub p: Vec<f64>,
+    /// P/ρ², the wall's share of the pressure term, computed once per step per particle
+    /// instead of once per pair (m⁵/(kg s²)).
+    pub p_rho2: Vec<f64>,
     /// Wetted for good once touched (thesis §3.4.5).
     pub wet: Vec<bool>,
 }
@@ -63,6 +66,7 @@ impl<const D: usize> Wall<D> {
             rho_wall: vec![0.0; n],
             rho: vec![0.0; n],
             p: vec![0.0; n],
+            p_rho2: vec![0.0; n],
             wet: vec![false; n],
         }
     }

@@ -175,8 +175,11 @@ pub struct Simulation<const D: usize> {
     rebuilds: u64,
     /// P/ρ² of each fluid particle (m⁵/(kg s²))
     p_rho2: Vec<f64>,
-    /// wall particles within h of a fluid particle this step (sorted)
+    /// wall particles within h of a fluid particle this step, in order of first appearance
     active_wall: Vec<u32>,
+    /// the wall-density pass in which each wall particle was last found active
+    wall_seen: Vec<u64>,
+    wall_pass: u64,
     t: f64,
     step: u64,
     dt: f64,
@@ -212,6 +215,12 @@ impl<const D: usize> Simulation<D> {
             .collect();
         wall.rho.clone_from(&rho_wall);
         wall.p = wall.rho.iter().map(|&r| params.eos.pressure(r)).collect();
+        wall.p_rho2 = wall
+            .p
+            .iter()
+            .zip(&wall.rho)
+            .map(|(p, r)| p / (r * r))
+            .collect();
         wall.rho_wall = rho_wall;
         let dt = params.dt;
         let mut sim = Self {
@@ -227,6 +236,8 @@ impl<const D: usize> Simulation<D> {
             rebuilds: 0,
             p_rho2: Vec::new(),
             active_wall: Vec::new(),
+            wall_seen: Vec::new(),
+            wall_pass: 0,
             plan,
             params,
             t: 0.0,
@@ -554,29 +565,33 @@ impl<const D: usize> Simulation<D> {
     /// Density and pressure of the wall particles within h of fluid: their fixed wall part
     /// plus the fluid's, scattered from the fluid–wall pairs in a fixed order.
     fn wall_density(&mut self) {
-        self.active_wall.clear();
-        for chunk in &self.fw.chunks {
-            self.active_wall.extend_from_slice(&chunk.j);
-        }
-        self.active_wall.sort_unstable();
-        self.active_wall.dedup();
         let k = self.params.kernel;
         let mf = self.params.m_fluid;
-        for &j in &self.active_wall {
-            self.wall.rho[j as usize] = self.wall.rho_wall[j as usize];
-        }
+        self.wall_pass += 1;
+        let now = self.wall_pass;
+        let wall = &mut self.wall;
+        self.wall_seen.resize(wall.len(), 0);
+        self.active_wall.clear();
         for chunk in &self.fw.chunks {
             for (&j, &r) in chunk.j.iter().zip(&chunk.r) {
-                self.wall.rho[j as usize] += mf * k.w(r);
+                let j = j as usize;
+                if self.wall_seen[j] != now {
+                    self.wall_seen[j] = now;
+                    self.active_wall.push(j as u32);
+                    wall.rho[j] = wall.rho_wall[j];
+                }
+                wall.rho[j] += mf * k.w(r);
             }
         }
         for &j in &self.active_wall {
-            let p = self.params.eos.pressure(self.wall.rho[j as usize]);
-            self.wall.p[j as usize] = if self.params.wall_pressure_floor {
+            let j = j as usize;
+            let p = self.params.eos.pressure(wall.rho[j]);
+            wall.p[j] = if self.params.wall_pressure_floor {
                 p.max(0.0)
             } else {
                 p
             };
+            wall.p_rho2[j] = wall.p[j] / (wall.rho[j] * wall.rho[j]);
         }
     }
 
@@ -663,7 +678,7 @@ impl<const D: usize> Simulation<D> {
                         }
                         let rij = sub(pi, &wall.pos[j]);
                         let rhoj = wall.rho[j];
-                        let mut coef = pterm_i + wall.p[j] / (rhoj * rhoj);
+                        let mut coef = pterm_i + wall.p_rho2[j];
                         if VISC {
                             coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
                         }
