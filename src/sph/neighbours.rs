@@ -180,9 +180,42 @@ pub struct PairChunk {
     pub j: Vec<u32>,
     /// distances |rᵢⱼ| (m)
     pub r: Vec<f64>,
+    /// In a list filtered from candidates: where each pair sits in its candidate chunk.
+    pub cand: Vec<u32>,
+    /// In a symmetric candidate list after [`PairList::link_mates`]: where the reverse pair
+    /// (j, i) of each pair sits in particle j's chunk.
+    pub mate: Vec<u32>,
+    /// In a list filtered from a symmetric one: the pairs with j > i (indices into `j`, `r`,
+    /// `cand`), and the chunk-local index of their i; the first `n_up` are valid.
+    pub up: Vec<u32>,
+    pub up_k: Vec<u32>,
+    pub n_up: usize,
 }
 
 impl PairChunk {
+    /// Number of pairs. A filtered list keeps its buffers at the candidates' length from step
+    /// to step (shrinking and regrowing them would clear them each time): only the first
+    /// `len()` entries of `j`, `r` and `cand` are its pairs.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.start.last().map_or(0, |&n| n as usize)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// All pairs' neighbour indices and distances, particle by particle.
+    pub fn pairs(&self) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let n = self.len();
+        self.j[..n].iter().copied().zip(self.r[..n].iter().copied())
+    }
+
+    /// The pairs with j > i (see [`Self::up`]) and their particles' chunk-local indices.
+    pub fn upper(&self) -> (&[u32], &[u32]) {
+        (&self.up[..self.n_up], &self.up_k[..self.n_up])
+    }
+
     /// Neighbour indices and distances of the chunk's k-th particle.
     #[inline(always)]
     pub fn of(&self, k: usize) -> (&[u32], &[f64]) {
@@ -220,6 +253,7 @@ impl PairList {
                 chunk.start.clear();
                 chunk.j.clear();
                 chunk.r.clear();
+                chunk.mate.clear();
                 chunk.start.push(0);
                 for (k, p) in qs.iter().enumerate() {
                     let i = (c * CHUNK + k) as u32;
@@ -250,33 +284,87 @@ impl PairList {
             .par_iter_mut()
             .zip(cand.chunks.par_iter())
             .zip(qpos.par_chunks(CHUNK))
-            .for_each(|((out, cc), qs)| {
+            .enumerate()
+            .for_each(|(c, ((out, cc), qs))| {
                 // Every candidate is written and the end advanced only when it is kept: about
                 // a quarter of the candidates lie outside h, a branch on that would be
                 // mispredicted as often.
+                let symmetric = !cc.mate.is_empty();
+                let len = cc.j.len();
                 out.start.clear();
                 out.start.push(0);
-                out.j.resize(cc.j.len(), 0);
-                out.r.resize(cc.j.len(), 0.0);
-                let mut n = 0;
+                grow(&mut out.j, len);
+                grow(&mut out.r, len);
+                grow(&mut out.cand, len);
+                if symmetric {
+                    grow(&mut out.up, len);
+                    grow(&mut out.up_k, len);
+                }
+                let (mut n, mut nu) = (0, 0);
                 for (k, p) in qs.iter().enumerate() {
-                    let (js, _) = cc.of(k);
-                    for &j in js {
+                    let i = (c * CHUNK + k) as u32;
+                    let a = cc.start[k] as usize;
+                    for (e, &j) in cc.j[a..cc.start[k + 1] as usize].iter().enumerate() {
                         let r2 = norm2(&sub(p, &ppos[j as usize]));
+                        let keep = r2 < h2;
                         out.j[n] = j;
                         out.r[n] = r2.sqrt();
-                        n += usize::from(r2 < h2);
+                        out.cand[n] = (a + e) as u32;
+                        if symmetric {
+                            out.up[nu] = n as u32;
+                            out.up_k[nu] = k as u32;
+                            nu += usize::from(keep & (j > i));
+                        }
+                        n += usize::from(keep);
                     }
                     out.start.push(n as u32);
                 }
-                out.j.truncate(n);
-                out.r.truncate(n);
+                out.n_up = nu;
             });
+    }
+
+    /// For a list of a point set against itself (built against `grid` with `exclude_self`),
+    /// record for every pair (i, j) where (j, i) is stored, so a pass can evaluate a symmetric
+    /// pair term once and hand it to both particles (Newton's third law).
+    ///
+    /// A stencil visits the grid's slots in ascending order, so each particle's list is sorted
+    /// by its neighbours' slots. Visiting the particles i in slot order, the pairs (i, j > i)
+    /// therefore reach j in the order in which j's own list holds the pairs (j, i < j): one
+    /// cursor per particle pairs them up in a single pass, without searching.
+    pub fn link_mates<const D: usize>(&mut self, grid: &CellGrid<D>) {
+        let mut cursor: Vec<u32> = Vec::with_capacity(grid.order.len());
+        for chunk in &mut self.chunks {
+            chunk.mate.clear();
+            chunk.mate.resize(chunk.j.len(), u32::MAX);
+            cursor.extend_from_slice(&chunk.start[..chunk.start.len() - 1]);
+        }
+        for &i in &grid.order {
+            let (ci, ki) = (i as usize / CHUNK, i as usize % CHUNK);
+            let (a, b) = (
+                self.chunks[ci].start[ki] as usize,
+                self.chunks[ci].start[ki + 1] as usize,
+            );
+            for e in a..b {
+                let j = self.chunks[ci].j[e];
+                if j <= i {
+                    continue;
+                }
+                let other = &mut self.chunks[j as usize / CHUNK];
+                let mut m = cursor[j as usize] as usize;
+                while other.j[m] > j {
+                    m += 1;
+                }
+                debug_assert_eq!(other.j[m], i, "a symmetric list holds both directions");
+                other.mate[m] = e as u32;
+                cursor[j as usize] = m as u32 + 1;
+                self.chunks[ci].mate[e] = m as u32;
+            }
+        }
     }
 
     /// Number of stored pairs.
     pub fn len(&self) -> usize {
-        self.chunks.iter().map(|c| c.j.len()).sum()
+        self.chunks.iter().map(PairChunk::len).sum()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -286,6 +374,13 @@ impl PairList {
     /// Neighbours of particle i.
     pub fn of(&self, i: usize) -> (&[u32], &[f64]) {
         self.chunks[i / CHUNK].of(i % CHUNK)
+    }
+}
+
+/// Make `v` at least `len` long, keeping what it holds.
+pub(crate) fn grow<T: Copy + Default>(v: &mut Vec<T>, len: usize) {
+    if v.len() < len {
+        v.resize(len, T::default());
     }
 }
 
@@ -332,6 +427,55 @@ mod tests {
     fn grid_finds_exactly_the_brute_force_neighbours() {
         check_against_brute_force::<2>();
         check_against_brute_force::<3>();
+    }
+
+    #[test]
+    fn mates_point_at_the_reverse_pair_and_filtering_keeps_both_directions() {
+        let pts = lcg_points::<3>(600, 3);
+        let (h, skin) = (0.12, 0.02);
+        let grid = CellGrid::build(&pts, h + skin);
+        let mut cand = PairList::default();
+        cand.rebuild(&pts, &grid, h + skin, true);
+        cand.link_mates(&grid);
+        let mut list = PairList::default();
+        list.filter_from(&cand, &pts, &pts, h);
+        for i in 0..pts.len() {
+            let chunk = &cand.chunks[i / CHUNK];
+            let a = chunk.start[i % CHUNK] as usize;
+            for (e, &j) in chunk.of(i % CHUNK).0.iter().enumerate() {
+                let m = chunk.mate[a + e] as usize;
+                let other = &cand.chunks[j as usize / CHUNK];
+                assert_eq!(other.j[m] as usize, i, "mate of ({i}, {j})");
+                assert_eq!(other.mate[m] as usize, a + e, "mate of the mate");
+            }
+            // each kept pair names its candidate, and the reverse pair is kept too
+            let kept = &list.chunks[i / CHUNK];
+            let b = kept.start[i % CHUNK] as usize;
+            for (e, (&j, &r)) in kept
+                .of(i % CHUNK)
+                .0
+                .iter()
+                .zip(kept.of(i % CHUNK).1)
+                .enumerate()
+            {
+                assert!(r < h);
+                let c = kept.cand[b + e] as usize;
+                assert_eq!(chunk.j[c], j);
+                assert!(list.of(j as usize).0.contains(&(i as u32)));
+            }
+        }
+        // the j > i pairs are half of all, each once
+        let mut n_up = 0;
+        for (c, kept) in list.chunks.iter().enumerate() {
+            let (up, up_k) = kept.upper();
+            for (&e, &k) in up.iter().zip(up_k) {
+                let (e, k) = (e as usize, k as usize);
+                assert!(kept.start[k] as usize <= e && e < kept.start[k + 1] as usize);
+                assert!(kept.j[e] as usize > c * CHUNK + k);
+                n_up += 1;
+            }
+        }
+        assert_eq!(2 * n_up, list.len());
     }
 
     #[test]

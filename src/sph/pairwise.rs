@@ -26,16 +26,25 @@ impl Profile {
     /// f(q) for q = r/h; zero for q > 1.
     #[inline(always)]
     pub fn f(self, q: f64) -> f64 {
-        if q > 1.0 {
-            return 0.0;
-        }
-        let c = cos_half_pi(q);
         match self {
-            Profile::Thesis => c,
-            // cos 3x = 4cos³x − 3cos x
-            Profile::Tartakovsky => -(4.0 * c * c - 3.0) * c,
+            Profile::Thesis => profile_f::<false>(q),
+            Profile::Tartakovsky => profile_f::<true>(q),
         }
     }
+}
+
+/// f(q) with the profile chosen at compile time (`TARTAKOVSKY`) and the support test as a
+/// select, so a loop over pairs can be vectorised.
+#[inline(always)]
+pub fn profile_f<const TARTAKOVSKY: bool>(q: f64) -> f64 {
+    let c = cos_half_pi(q);
+    // cos 3x = 4cos³x − 3cos x
+    let f = if TARTAKOVSKY {
+        -(4.0 * c * c - 3.0) * c
+    } else {
+        c
+    };
+    if q > 1.0 { 0.0 } else { f }
 }
 
 /// The unit in which the strengths sᵢⱼ are given. The acceleration a pair adds to particle i is

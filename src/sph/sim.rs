@@ -8,8 +8,8 @@
 use super::eos::Tait;
 use super::integrate;
 use super::kernel::Quintic;
-use super::neighbours::{CHUNK, CellGrid, PairList};
-use super::pairwise::Profile;
+use super::neighbours::{CHUNK, CellGrid, PairList, grow};
+use super::pairwise::{Profile, profile_f};
 use super::particles::{Fluid, Wall};
 use super::vector::{Vector, axpy, dot, is_finite, norm2, sub};
 use super::viscosity::Monaghan;
@@ -121,9 +121,9 @@ pub enum Phase {
     Neighbours,
     /// this step's pairs within h, filtered from the candidates
     Pairs,
-    /// summation density (fluid, and the wall from the fluid–wall pairs)
+    /// summation density and pressure (fluid, and the wall from the fluid–wall pairs)
     Density,
-    /// pressure, viscosity and pairwise forces, fluid and wall
+    /// pressure, viscosity and pairwise forces, fluid and wall, and gravity once it is on
     Forces,
     /// the leapfrog's kick and drift
     Integrate,
@@ -157,6 +157,95 @@ pub enum StepEvent {
     ReachedWallEnd,
 }
 
+/// One chunk's share of the fluid–fluid force pass: the inputs of its pairs (i, j > i)
+/// gathered contiguous, their scalars, and the scalars by candidate slot for the mates.
+#[derive(Clone, Debug, Default)]
+struct PairScratch {
+    /// pairs gathered (the buffers may be longer)
+    n: usize,
+    r: Vec<f64>,
+    /// Pᵢ/ρᵢ² + Pⱼ/ρⱼ², replaced by gᵢⱼ
+    coef: Vec<f64>,
+    /// vᵢⱼ·rᵢⱼ and ρᵢ + ρⱼ (viscosity only)
+    vr: Vec<f64>,
+    rho_sum: Vec<f64>,
+    /// gᵢⱼ by the pair's slot in the candidate chunk
+    g: Vec<f64>,
+}
+
+impl PairScratch {
+    fn gather<const D: usize, const VISC: bool>(
+        &mut self,
+        c: usize,
+        ff: &super::neighbours::PairChunk,
+        pos: &[Vector<D>],
+        vel: &[Vector<D>],
+        rho: &[f64],
+        p_rho2: &[f64],
+    ) {
+        // the buffers only grow: refilling them each step would cost a memset per pass
+        let (up, up_k) = ff.upper();
+        let n = up.len();
+        self.n = n;
+        grow(&mut self.r, n);
+        grow(&mut self.coef, n);
+        let base = c * CHUNK;
+        let src = up.iter().zip(up_k);
+        for ((r, coef), (&e, &k)) in self.r.iter_mut().zip(&mut self.coef).zip(src.clone()) {
+            let (i, e) = (base + k as usize, e as usize);
+            *r = ff.r[e];
+            *coef = p_rho2[i] + p_rho2[ff.j[e] as usize];
+        }
+        if VISC {
+            grow(&mut self.vr, n);
+            grow(&mut self.rho_sum, n);
+            for ((vr, rho_sum), (&e, &k)) in self.vr.iter_mut().zip(&mut self.rho_sum).zip(src) {
+                let (i, j) = (base + k as usize, ff.j[e as usize] as usize);
+                *vr = dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]));
+                *rho_sum = rho[i] + rho[j];
+            }
+        }
+    }
+}
+
+/// The coefficients of the fluid–fluid pair scalar gᵢⱼ.
+struct PairTerms<const D: usize> {
+    kernel: Quintic<D>,
+    visc: Monaghan,
+    m: f64,
+    k_ff: f64,
+    inv_h: f64,
+}
+
+impl<const D: usize> PairTerms<D> {
+    /// gᵢⱼ = −[mⱼ(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Πᵢⱼ) dW/dr + s_ff f(r/h)]/r of every gathered pair: a
+    /// loop over contiguous inputs without branches, which the compiler vectorises.
+    fn scalars<const VISC: bool, const COHESION: bool, const TARTAKOVSKY: bool>(
+        &self,
+        sc: &mut PairScratch,
+    ) {
+        let n = sc.n;
+        let (r, coef) = (&sc.r[..n], &mut sc.coef[..n]);
+        let (vr, rho_sum) = if VISC {
+            (&sc.vr[..n], &sc.rho_sum[..n])
+        } else {
+            (&[][..], &[][..])
+        };
+        for e in 0..n {
+            let r = r[e];
+            let mut c = coef[e];
+            if VISC {
+                c += self.visc.pi_of_sum(vr[e], r * r, rho_sum[e]);
+            }
+            let mut s = -self.m * c * self.kernel.dw_dr(r);
+            if COHESION {
+                s -= self.k_ff * profile_f::<TARTAKOVSKY>(r * self.inv_h);
+            }
+            coef[e] = s / r;
+        }
+    }
+}
+
 /// A running simulation.
 pub struct Simulation<const D: usize> {
     pub params: Params<D>,
@@ -175,6 +264,7 @@ pub struct Simulation<const D: usize> {
     rebuilds: u64,
     /// P/ρ² of each fluid particle (m⁵/(kg s²))
     p_rho2: Vec<f64>,
+    scratch: Vec<PairScratch>,
     /// wall particles within h of a fluid particle this step, in order of first appearance
     active_wall: Vec<u32>,
     /// the wall-density pass in which each wall particle was last found active
@@ -235,6 +325,7 @@ impl<const D: usize> Simulation<D> {
             pos_at_build: Vec::new(),
             rebuilds: 0,
             p_rho2: Vec::new(),
+            scratch: Vec::new(),
             active_wall: Vec::new(),
             wall_seen: Vec::new(),
             wall_pass: 0,
@@ -409,6 +500,7 @@ impl<const D: usize> Simulation<D> {
                 self.fluid_grid.rebuild(&self.fluid.pos, hs);
                 self.ff_cand
                     .rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
+                self.ff_cand.link_mates(&self.fluid_grid);
                 if self.plan.wall {
                     self.fw_cand
                         .rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
@@ -428,21 +520,12 @@ impl<const D: usize> Simulation<D> {
                     self.wall_density();
                 }
             }
-            Phase::Forces => {
-                match (self.plan.viscosity, self.plan.cohesion) {
-                    (true, true) => self.forces::<true, true>(),
-                    (true, false) => self.forces::<true, false>(),
-                    (false, true) => self.forces::<false, true>(),
-                    (false, false) => self.forces::<false, false>(),
-                }
-                if self.plan.wall {
-                    if self.plan.viscosity {
-                        self.wall_forces::<true>();
-                    } else {
-                        self.wall_forces::<false>();
-                    }
-                }
-            }
+            Phase::Forces => match (self.plan.viscosity, self.plan.cohesion) {
+                (true, true) => self.forces::<true, true>(),
+                (true, false) => self.forces::<true, false>(),
+                (false, true) => self.forces::<false, true>(),
+                (false, false) => self.forces::<false, false>(),
+            },
             Phase::Integrate => {
                 // a zero-length kick and drift: the same memory traffic, the state unchanged
                 integrate::kick_drift(
@@ -470,25 +553,7 @@ impl<const D: usize> Simulation<D> {
             self.update_wet();
         }
         self.run_phase(Phase::Density);
-        let eos = self.params.eos;
-        self.fluid
-            .p
-            .par_iter_mut()
-            .zip(self.fluid.rho.par_iter())
-            .for_each(|(p, &rho)| *p = eos.pressure(rho));
-        self.p_rho2.clear();
-        self.p_rho2.extend(
-            self.fluid
-                .p
-                .iter()
-                .zip(&self.fluid.rho)
-                .map(|(p, r)| p / (r * r)),
-        );
         self.run_phase(Phase::Forces);
-        if self.t >= self.params.t_gravity {
-            let g = self.params.gravity;
-            self.fluid.acc.par_iter_mut().for_each(|a| axpy(a, 1.0, &g));
-        }
     }
 
     /// Whether some particle moved more than skin/2 since the candidate lists were built.
@@ -515,7 +580,7 @@ impl<const D: usize> Simulation<D> {
             WetRule::Distance => {
                 let radius = self.params.wet_radius;
                 for chunk in &self.fw.chunks {
-                    for (&j, &r) in chunk.j.iter().zip(&chunk.r) {
+                    for (j, r) in chunk.pairs() {
                         if wets_by_distance(r, radius) {
                             self.wall.wet[j as usize] = true;
                         }
@@ -531,19 +596,24 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Summation density ρᵢ = Σⱼ mⱼWᵢⱼ, self included (thesis eq. 3.15).
+    /// Summation density ρᵢ = Σⱼ mⱼWᵢⱼ, self included (thesis eq. 3.15), and from it the Tait
+    /// pressure and Pᵢ/ρᵢ² in the same pass.
     fn density(&mut self) {
         let k = self.params.kernel;
         let (mf, mw) = (self.params.m_fluid, self.params.m_wall);
         let w0 = k.w(0.0);
         let fw = &self.fw;
         let wall = self.plan.wall;
+        let eos = self.params.eos;
+        self.p_rho2.resize(self.fluid.len(), 0.0);
         self.fluid
             .rho
             .par_chunks_mut(CHUNK)
+            .zip(self.fluid.p.par_chunks_mut(CHUNK))
+            .zip(self.p_rho2.par_chunks_mut(CHUNK))
             .zip(self.ff.chunks.par_iter())
             .enumerate()
-            .for_each(|(c, (rho, ff))| {
+            .for_each(|(c, (((rho, p), p_rho2), ff))| {
                 for (kk, rho_i) in rho.iter_mut().enumerate() {
                     let (_, rs) = ff.of(kk);
                     let mut s = w0;
@@ -559,6 +629,10 @@ impl<const D: usize> Simulation<D> {
                     }
                     *rho_i = mf * s + mw * sw;
                 }
+                for ((p, pr), &r) in p.iter_mut().zip(p_rho2.iter_mut()).zip(rho.iter()) {
+                    *p = eos.pressure(r);
+                    *pr = *p / (r * r);
+                }
             });
     }
 
@@ -573,7 +647,7 @@ impl<const D: usize> Simulation<D> {
         self.wall_seen.resize(wall.len(), 0);
         self.active_wall.clear();
         for chunk in &self.fw.chunks {
-            for (&j, &r) in chunk.j.iter().zip(&chunk.r) {
+            for (j, r) in chunk.pairs() {
                 let j = j as usize;
                 if self.wall_seen[j] != now {
                     self.wall_seen[j] = now;
@@ -596,7 +670,11 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Fluid–fluid pair forces (thesis eq. 3.22): pressure, artificial viscosity, cohesion.
-    /// Every pair term lies along rᵢⱼ, so it is summed as one scalar times rᵢⱼ.
+    /// Every pair term lies along rᵢⱼ, so it is one scalar gᵢⱼ times rᵢⱼ, and gᵢⱼ = gⱼᵢ
+    /// (Newton's third law): it is evaluated once per pair, for j > i, then each particle sums
+    /// gᵢⱼrᵢⱼ over its own list in the list's order, taking gⱼᵢ from its mate's evaluation.
+    /// Every operand of gⱼᵢ is the mirror of gᵢⱼ's (sums commute, differences only change
+    /// sign), so the accelerations are bit for bit those of evaluating every pair twice.
     fn forces<const VISC: bool, const COHESION: bool>(&mut self) {
         let prm = &self.params;
         let k = prm.kernel;
@@ -609,87 +687,120 @@ impl<const D: usize> Simulation<D> {
             &self.fluid.rho,
             &self.p_rho2,
         );
+        let (ff, cand) = (&self.ff, &self.ff_cand);
+        self.scratch
+            .resize_with(ff.chunks.len(), PairScratch::default);
+        self.scratch
+            .par_iter_mut()
+            .zip(ff.chunks.par_iter())
+            .enumerate()
+            .for_each(|(c, (sc, ff))| {
+                sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
+                let terms = PairTerms {
+                    kernel: k,
+                    visc,
+                    m,
+                    k_ff,
+                    inv_h,
+                };
+                match profile {
+                    Profile::Thesis => terms.scalars::<VISC, COHESION, false>(sc),
+                    Profile::Tartakovsky => terms.scalars::<VISC, COHESION, true>(sc),
+                }
+                grow(&mut sc.g, cand.chunks[c].j.len());
+                for (&e, &v) in ff.upper().0.iter().zip(&sc.coef) {
+                    sc.g[ff.cand[e as usize] as usize] = v;
+                }
+            });
+        let scratch = &self.scratch;
+        let wall = self.plan.wall.then_some(WallPairs {
+            params: prm,
+            wall: &self.wall,
+            adhesion: self.plan.adhesion,
+        });
+        let gravity = (self.t >= prm.t_gravity).then_some(prm.gravity);
+        let fw = &self.fw;
         self.fluid
             .acc
             .par_chunks_mut(CHUNK)
-            .zip(self.ff.chunks.par_iter())
+            .zip(ff.chunks.par_iter())
             .enumerate()
             .for_each(|(c, (acc, ff))| {
+                let (own, mates) = (&scratch[c].g, &cand.chunks[c].mate);
                 for (kk, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + kk;
-                    let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
-                    let pterm_i = p_rho2[i];
+                    let pi = &pos[i];
                     let mut sum = [0.0; D];
-                    let (js, rs) = ff.of(kk);
-                    for (&j, &r) in js.iter().zip(rs) {
-                        let j = j as usize;
-                        if r <= 0.0 {
+                    let (lo, hi) = (ff.start[kk] as usize, ff.start[kk + 1] as usize);
+                    for e in lo..hi {
+                        if ff.r[e] <= 0.0 {
                             continue;
                         }
-                        let rij = sub(pi, &pos[j]);
-                        let mut coef = pterm_i + p_rho2[j];
-                        if VISC {
-                            let vr = dot(&sub(vi, &vel[j]), &rij);
-                            coef += visc.pi(vr, r * r, rhoi, rho[j]);
-                        }
-                        // pressure and viscosity along ∇W = (dW/dr)/r·rᵢⱼ, cohesion along −rᵢⱼ/r
-                        let mut s = -m * coef * k.dw_dr(r);
-                        if COHESION {
-                            s -= k_ff * profile.f(r * inv_h);
-                        }
-                        axpy(&mut sum, s / r, &rij);
+                        let j = ff.j[e] as usize;
+                        let ce = ff.cand[e] as usize;
+                        let g = if j > i {
+                            own[ce]
+                        } else {
+                            scratch[j / CHUNK].g[mates[ce] as usize]
+                        };
+                        axpy(&mut sum, g, &sub(pi, &pos[j]));
                     }
                     *a = sum;
+                    if let Some(w) = &wall {
+                        let (js, rs) = fw.chunks[c].of(kk);
+                        w.add::<VISC>(a, pi, &vel[i], rho[i], p_rho2[i], js, rs);
+                    }
+                    if let Some(g) = &gravity {
+                        axpy(a, 1.0, g);
+                    }
                 }
             });
     }
+}
 
-    /// Fluid–wall pair forces: pressure and viscosity against a wall at rest, and adhesion with
-    /// the wetted or non-wetted strength.
-    fn wall_forces<const VISC: bool>(&mut self) {
-        let prm = &self.params;
-        let k = prm.kernel;
+/// Fluid–wall pair forces: pressure and viscosity against a wall at rest, and adhesion with
+/// the wetted or non-wetted strength.
+struct WallPairs<'a, const D: usize> {
+    params: &'a Params<D>,
+    wall: &'a Wall<D>,
+    adhesion: bool,
+}
+
+impl<const D: usize> WallPairs<'_, D> {
+    /// Add to `a` the forces of the wall particles `js` at distances `rs` on a fluid particle
+    /// at `pi` with velocity `vi`, density `rhoi` and Pᵢ/ρᵢ² `pterm_i`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add<const VISC: bool>(
+        &self,
+        a: &mut Vector<D>,
+        pi: &Vector<D>,
+        vi: &Vector<D>,
+        rhoi: f64,
+        pterm_i: f64,
+        js: &[u32],
+        rs: &[f64],
+    ) {
+        let prm = self.params;
+        let (k, visc, wall) = (prm.kernel, prm.visc, self.wall);
         let inv_h = 1.0 / k.h();
-        let visc = prm.visc;
-        let (mw, k_fw, k_fn, profile) = (prm.m_wall, prm.k_fw, prm.k_fn, prm.profile);
-        let adhesion = self.plan.adhesion;
-        let (pos, vel, rho, p_rho2) = (
-            &self.fluid.pos,
-            &self.fluid.vel,
-            &self.fluid.rho,
-            &self.p_rho2,
-        );
-        let wall = &self.wall;
-        self.fluid
-            .acc
-            .par_chunks_mut(CHUNK)
-            .zip(self.fw.chunks.par_iter())
-            .enumerate()
-            .for_each(|(c, (acc, fw))| {
-                for (kk, a) in acc.iter_mut().enumerate() {
-                    let i = c * CHUNK + kk;
-                    let (pi, vi, rhoi) = (&pos[i], &vel[i], rho[i]);
-                    let pterm_i = p_rho2[i];
-                    let (js, rs) = fw.of(kk);
-                    for (&j, &r) in js.iter().zip(rs) {
-                        let j = j as usize;
-                        if r <= 0.0 {
-                            continue;
-                        }
-                        let rij = sub(pi, &wall.pos[j]);
-                        let rhoj = wall.rho[j];
-                        let mut coef = pterm_i + wall.p_rho2[j];
-                        if VISC {
-                            coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
-                        }
-                        let mut s = -mw * coef * k.dw_dr(r);
-                        if adhesion {
-                            let kk = if wall.wet[j] { k_fw } else { k_fn };
-                            s -= kk * profile.f(r * inv_h);
-                        }
-                        axpy(a, s / r, &rij);
-                    }
-                }
-            });
+        for (&j, &r) in js.iter().zip(rs) {
+            let j = j as usize;
+            if r <= 0.0 {
+                continue;
+            }
+            let rij = sub(pi, &wall.pos[j]);
+            let rhoj = wall.rho[j];
+            let mut coef = pterm_i + wall.p_rho2[j];
+            if VISC {
+                coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
+            }
+            let mut s = -prm.m_wall * coef * k.dw_dr(r);
+            if self.adhesion {
+                let kk = if wall.wet[j] { prm.k_fw } else { prm.k_fn };
+                s -= kk * prm.profile.f(r * inv_h);
+            }
+            axpy(a, s / r, &rij);
+        }
     }
 }

@@ -18,10 +18,16 @@ impl Monaghan {
     /// Πᵢⱼ from vᵢⱼ·rᵢⱼ (m²/s), |rᵢⱼ|² (m²) and the two densities (kg/m³).
     #[inline(always)]
     pub fn pi(&self, vr: f64, r2: f64, rho_i: f64, rho_j: f64) -> f64 {
+        self.pi_of_sum(vr, r2, rho_i + rho_j)
+    }
+
+    /// Πᵢⱼ from vᵢⱼ·rᵢⱼ, |rᵢⱼ|² and ρᵢ + ρⱼ.
+    #[inline(always)]
+    pub fn pi_of_sum(&self, vr: f64, r2: f64, rho_sum: f64) -> f64 {
         // evaluated for every pair and then selected: about half the pairs approach, so a
         // branch on the sign would be mispredicted half the time
         let phi = self.h * vr / (r2 + 0.01 * self.h * self.h);
-        let pi = (-self.alpha * self.c * phi + self.beta * phi * phi) / (0.5 * (rho_i + rho_j));
+        let pi = (-self.alpha * self.c * phi + self.beta * phi * phi) / (0.5 * rho_sum);
         if vr < 0.0 { pi } else { 0.0 }
     }
 
