@@ -79,9 +79,46 @@ fn steps(c: &mut Criterion) {
     bench_dim::<3>(c, 30.0);
 }
 
+/// What the plan saves: the force phase of a scene without viscosity (α_Π = β_Π = 0) and without
+/// cohesion (s_ff = 0), as planned and with those loops forced on. A forced-on term adds
+/// exactly zero, so the accelerations must be bitwise the same (checked before timing).
+fn savings(c: &mut Criterion) {
+    let sets = ["sph.alpha_visc=0", "surface.s_ff=0"].map(String::from);
+    let hand = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hand-3d.toml"));
+    let cfg = Config::resolve(Some(3), Some(hand), &sets).expect("valid bench config");
+    let (mut sim, _) = run::setup::<3>(&cfg).expect("scene builds");
+    for _ in 0..200 {
+        sim.step().expect("stable warm-up");
+    }
+    let planned = sim.plan;
+    assert!(!planned.viscosity && !planned.cohesion);
+    let (ff, fw) = sim.pair_counts();
+    let mut g = c.benchmark_group("savings_3d_10mg_forces");
+    g.throughput(Throughput::Elements((ff + fw) as u64));
+    let mut reference = None;
+    for (name, viscosity, cohesion) in [
+        ("as_planned", false, false),
+        ("viscosity_loop_on", true, false),
+        ("cohesion_loop_on", false, true),
+        ("both_on", true, true),
+    ] {
+        sim.plan.viscosity = viscosity;
+        sim.plan.cohesion = cohesion;
+        sim.run_phase(Phase::Forces);
+        let acc = sim.fluid.acc.clone();
+        let same = reference.get_or_insert_with(|| acc.clone()) == &acc;
+        assert!(same, "{name}: a zero term changed the accelerations");
+        g.bench_function(name, |b| {
+            b.iter_custom(|iters| timed(iters, || sim.run_phase(Phase::Forces)))
+        });
+    }
+    g.finish();
+    sim.plan = planned;
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
-    targets = steps
+    targets = steps, savings
 }
 criterion_main!(benches);
