@@ -176,20 +176,20 @@ impl<const D: usize> CellGrid<D> {
 #[derive(Clone, Debug, Default)]
 pub struct PairChunk {
     /// `start[k]..start[k + 1]` are the neighbours of query particle `first + k`.
-    pub start: Vec<u32>,
-    pub j: Vec<u32>,
+    pub(crate) start: Vec<u32>,
+    pub(crate) j: Vec<u32>,
     /// distances |rᵢⱼ| (m)
-    pub r: Vec<f64>,
+    pub(crate) r: Vec<f64>,
     /// In a list filtered from candidates: where each pair sits in its candidate chunk.
-    pub cand: Vec<u32>,
+    pub(crate) cand: Vec<u32>,
     /// In a symmetric candidate list after [`PairList::link_mates`]: where the reverse pair
     /// (j, i) of each pair sits in particle j's chunk.
-    pub mate: Vec<u32>,
+    pub(crate) mate: Vec<u32>,
     /// In a list filtered from a symmetric one: the pairs with j > i (indices into `j`, `r`,
     /// `cand`), and the chunk-local index of their i; the first `n_up` are valid.
-    pub up: Vec<u32>,
-    pub up_k: Vec<u32>,
-    pub n_up: usize,
+    pub(crate) up: Vec<u32>,
+    pub(crate) up_k: Vec<u32>,
+    pub(crate) n_up: usize,
 }
 
 impl PairChunk {
