@@ -804,3 +804,75 @@ impl<const D: usize> WallPairs<'_, D> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    /// The accelerations the step computed, against every pair term evaluated twice, once from
+    /// each side, summed in list order (the form of eq. 3.22 before the third-law pass): they
+    /// must agree bit for bit, for both force profiles, viscosity on and the wall wetted.
+    fn third_law_pass_matches_the_double_evaluation(profile: &str) {
+        let sets = [
+            "scene.mass_mg=10".to_string(),
+            "sph.alpha_visc=0.3".to_string(),
+            "fluid.c=12".to_string(),
+            "sph.dt=6.666666666666667e-6".to_string(),
+            format!("surface.profile={profile}"),
+        ];
+        let cfg = Config::resolve(Some(3), None, &sets).unwrap();
+        let (mut sim, _) = crate::run::setup::<3>(&cfg).unwrap();
+        for _ in 0..40 {
+            sim.step().unwrap();
+        }
+        assert!(sim.plan.viscosity && sim.plan.cohesion && sim.plan.adhesion);
+        assert!(
+            sim.t < sim.params.t_gravity,
+            "gravity would be added on top"
+        );
+        let (prm, f, w) = (&sim.params, &sim.fluid, &sim.wall);
+        let (k, visc, inv_h) = (prm.kernel, prm.visc, 1.0 / prm.kernel.h());
+        let mut moving = 0;
+        for i in 0..f.len() {
+            let mut sum = [0.0; 3];
+            let (js, rs) = sim.ff.of(i);
+            for (&j, &r) in js.iter().zip(rs) {
+                let j = j as usize;
+                let rij = sub(&f.pos[i], &f.pos[j]);
+                let vr = dot(&sub(&f.vel[i], &f.vel[j]), &rij);
+                moving += usize::from(vr < 0.0);
+                let coef = sim.p_rho2[i] + sim.p_rho2[j] + visc.pi(vr, r * r, f.rho[i], f.rho[j]);
+                let s = -prm.m_fluid * coef * k.dw_dr(r) - prm.k_ff * prm.profile.f(r * inv_h);
+                axpy(&mut sum, s / r, &rij);
+            }
+            let (js, rs) = sim.fw.of(i);
+            for (&j, &r) in js.iter().zip(rs) {
+                let j = j as usize;
+                let rij = sub(&f.pos[i], &w.pos[j]);
+                let coef = sim.p_rho2[i]
+                    + w.p[j] / (w.rho[j] * w.rho[j])
+                    + visc.pi(dot(&f.vel[i], &rij), r * r, f.rho[i], w.rho[j]);
+                let kk = if w.wet[j] { prm.k_fw } else { prm.k_fn };
+                let s = -prm.m_wall * coef * k.dw_dr(r) - kk * prm.profile.f(r * inv_h);
+                axpy(&mut sum, s / r, &rij);
+            }
+            assert_eq!(sum, f.acc[i], "particle {i} ({profile})");
+        }
+        assert!(
+            moving > 1000,
+            "the viscosity was exercised ({moving} approaching pairs)"
+        );
+        assert!(sim.fw.len() > 0 && w.wet.iter().any(|&x| x));
+    }
+
+    #[test]
+    fn third_law_pass_matches_the_double_evaluation_thesis_profile() {
+        third_law_pass_matches_the_double_evaluation("thesis");
+    }
+
+    #[test]
+    fn third_law_pass_matches_the_double_evaluation_tartakovsky_profile() {
+        third_law_pass_matches_the_double_evaluation("tartakovsky");
+    }
+}
