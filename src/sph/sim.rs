@@ -863,7 +863,7 @@ mod tests {
             moving > 1000,
             "the viscosity was exercised ({moving} approaching pairs)"
         );
-        assert!(sim.fw.len() > 0 && w.wet.iter().any(|&x| x));
+        assert!(!sim.fw.is_empty() && w.wet.iter().any(|&x| x));
     }
 
     #[test]
