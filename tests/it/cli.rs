@@ -16,6 +16,32 @@ pub fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("dropcal-cli-{name}-{}", std::process::id()))
 }
 
+/// A tiny 2D calibration (10 and 30 mg over 5 ms) into `out`, with `extra` options.
+fn tiny_calibration<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "calibrate",
+        "--dim",
+        "2",
+        "--masses",
+        "10,30",
+        "--set",
+        "run.t_end=0.005",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
+/// Run a calibration that must succeed, simulating `run` and taking `stored` from the store.
+fn calibrate_expecting(args: &[&str], run: usize, stored: usize) -> String {
+    let (code, stdout, err) = dropcal(args);
+    assert_eq!(code, 0, "{err}");
+    let line = format!("{run} simulations run, {stored} taken from the store");
+    assert!(stdout.contains(&line), "{stdout}");
+    stdout
+}
+
 #[test]
 fn bad_input_is_a_one_line_error_with_exit_code_2_and_writes_nothing() {
     let out = tmp("bad");
@@ -304,26 +330,8 @@ fn calibrate_rejects_bad_input_with_exit_code_2_and_writes_nothing() {
 #[test]
 fn a_tiny_calibration_runs_and_resumes_from_its_store() {
     let out = tmp("cal-ok");
-    let o = out.to_str().unwrap();
-    let args = [
-        "calibrate",
-        "--dim",
-        "2",
-        "--masses",
-        "10,30",
-        "--budget",
-        "2",
-        "--set",
-        "run.t_end=0.005",
-        "--out",
-        o,
-    ];
-    let (code, stdout, err) = dropcal(&args);
-    assert_eq!(code, 0, "{err}");
-    assert!(
-        stdout.contains("4 simulations run, 0 taken from the store"),
-        "{stdout}"
-    );
+    let args = tiny_calibration(out.to_str().unwrap(), &["--budget", "2"]);
+    calibrate_expecting(&args, 4, 0);
     for f in ["best.toml", "evaluations.csv", "summary.json"] {
         assert!(out.join(f).exists(), "{f}");
     }
@@ -346,12 +354,7 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
     ]);
     assert_eq!(code, 0, "{err}");
     // the same command again simulates nothing
-    let (code, stdout, err) = dropcal(&args);
-    assert_eq!(code, 0, "{err}");
-    assert!(
-        stdout.contains("0 simulations run, 4 taken from the store"),
-        "{stdout}"
-    );
+    calibrate_expecting(&args, 0, 4);
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -359,36 +362,12 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
 fn several_seeds_simulate_each_mass_once_per_seed() {
     let out = tmp("cal-seeds");
     let o = out.to_str().unwrap();
-    let args = [
-        "calibrate",
-        "--dim",
-        "2",
-        "--masses",
-        "10,30",
-        "--budget",
-        "1",
-        "--seeds",
-        "2",
-        "--set",
-        "run.t_end=0.005",
-        "--out",
-        o,
-    ];
-    let (code, stdout, err) = dropcal(&args);
-    assert_eq!(code, 0, "{err}");
-    assert!(
-        stdout.contains("4 simulations run, 0 taken from the store"),
-        "{stdout}"
-    );
+    let args = tiny_calibration(o, &["--budget", "1", "--seeds", "2"]);
+    calibrate_expecting(&args, 4, 0);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["jitter_seeds"], serde_json::json!([1, 2]));
-    let (code, stdout, _) = dropcal(&args);
-    assert_eq!(code, 0);
-    assert!(
-        stdout.contains("0 simulations run, 4 taken from the store"),
-        "{stdout}"
-    );
+    calibrate_expecting(&args, 0, 4);
     let (code, _, err) = dropcal(&["calibrate", "--dim", "2", "--seeds", "0", "--out", o]);
     assert_eq!(code, 2);
     assert!(err.contains("--seeds"), "{err}");
@@ -398,21 +377,7 @@ fn several_seeds_simulate_each_mass_once_per_seed() {
 #[test]
 fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
     let out = tmp("cal-hold");
-    let args = [
-        "calibrate",
-        "--dim",
-        "2",
-        "--masses",
-        "10,30",
-        "--holdout",
-        "30",
-        "--budget",
-        "1",
-        "--set",
-        "run.t_end=0.005",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let args = tiny_calibration(out.to_str().unwrap(), &["--holdout", "30", "--budget", "1"]);
     let (code, stdout, err) = dropcal(&args);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("held out [30.0] mg"), "{stdout}");
@@ -458,21 +423,7 @@ fn report_reads_a_simulation_folder_too() {
 fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
     let out = tmp("rep");
     let o = out.to_str().unwrap();
-    let (code, _, err) = dropcal(&[
-        "calibrate",
-        "--dim",
-        "2",
-        "--masses",
-        "10,30",
-        "--holdout",
-        "30",
-        "--budget",
-        "1",
-        "--set",
-        "run.t_end=0.005",
-        "--out",
-        o,
-    ]);
+    let (code, _, err) = dropcal(&tiny_calibration(o, &["--holdout", "30", "--budget", "1"]));
     assert_eq!(code, 0, "{err}");
     let first = std::fs::read(out.join("report/report.md")).unwrap();
     let text = String::from_utf8_lossy(&first);
