@@ -17,6 +17,8 @@ pub struct Fluid<const D: usize> {
     pub rho: Vec<f64>,
     /// P (Pa)
     pub p: Vec<f64>,
+    /// P/ρ², the particle's share of the pressure term (m⁵/(kg s²))
+    pub p_rho2: Vec<f64>,
 }
 
 impl<const D: usize> Fluid<D> {
@@ -30,6 +32,7 @@ impl<const D: usize> Fluid<D> {
             acc: vec![[0.0; D]; n],
             rho: vec![0.0; n],
             p: vec![0.0; n],
+            p_rho2: vec![0.0; n],
         }
     }
 

@@ -262,8 +262,6 @@ pub struct Simulation<const D: usize> {
     /// positions at the last candidate build
     pos_at_build: Vec<Vector<D>>,
     rebuilds: u64,
-    /// P/ρ² of each fluid particle (m⁵/(kg s²))
-    p_rho2: Vec<f64>,
     scratch: Vec<PairScratch>,
     /// wall particles within h of a fluid particle this step, in order of first appearance
     active_wall: Vec<u32>,
@@ -324,7 +322,6 @@ impl<const D: usize> Simulation<D> {
             fw: PairList::default(),
             pos_at_build: Vec::new(),
             rebuilds: 0,
-            p_rho2: Vec::new(),
             scratch: Vec::new(),
             active_wall: Vec::new(),
             wall_seen: Vec::new(),
@@ -540,8 +537,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// a(t) from r(t) and v(t): the phases of [`Self::run_phase`] in order, with the
-    /// candidate lists rebuilt only when needed, the wet state after the pairs and the pressures
-    /// after the density.
+    /// candidate lists rebuilt only when needed and the wet state updated after the pairs.
     fn accelerations(&mut self) {
         if self.needs_rebuild() {
             self.run_phase(Phase::Neighbours);
@@ -605,12 +601,11 @@ impl<const D: usize> Simulation<D> {
         let fw = &self.fw;
         let wall = self.plan.wall;
         let eos = self.params.eos;
-        self.p_rho2.resize(self.fluid.len(), 0.0);
         self.fluid
             .rho
             .par_chunks_mut(CHUNK)
             .zip(self.fluid.p.par_chunks_mut(CHUNK))
-            .zip(self.p_rho2.par_chunks_mut(CHUNK))
+            .zip(self.fluid.p_rho2.par_chunks_mut(CHUNK))
             .zip(self.ff.chunks.par_iter())
             .enumerate()
             .for_each(|(c, (((rho, p), p_rho2), ff))| {
@@ -685,24 +680,24 @@ impl<const D: usize> Simulation<D> {
             &self.fluid.pos,
             &self.fluid.vel,
             &self.fluid.rho,
-            &self.p_rho2,
+            &self.fluid.p_rho2,
         );
         let (ff, cand) = (&self.ff, &self.ff_cand);
         self.scratch
             .resize_with(ff.chunks.len(), PairScratch::default);
+        let terms = PairTerms {
+            kernel: k,
+            visc,
+            m,
+            k_ff,
+            inv_h,
+        };
         self.scratch
             .par_iter_mut()
             .zip(ff.chunks.par_iter())
             .enumerate()
             .for_each(|(c, (sc, ff))| {
                 sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
-                let terms = PairTerms {
-                    kernel: k,
-                    visc,
-                    m,
-                    k_ff,
-                    inv_h,
-                };
                 match profile {
                     Profile::Thesis => terms.scalars::<VISC, COHESION, false>(sc),
                     Profile::Tartakovsky => terms.scalars::<VISC, COHESION, true>(sc),
@@ -717,6 +712,7 @@ impl<const D: usize> Simulation<D> {
             params: prm,
             wall: &self.wall,
             adhesion: self.plan.adhesion,
+            inv_h,
         });
         let gravity = (self.t >= prm.t_gravity).then_some(prm.gravity);
         let fw = &self.fw;
@@ -764,6 +760,8 @@ struct WallPairs<'a, const D: usize> {
     params: &'a Params<D>,
     wall: &'a Wall<D>,
     adhesion: bool,
+    /// 1/h
+    inv_h: f64,
 }
 
 impl<const D: usize> WallPairs<'_, D> {
@@ -782,8 +780,7 @@ impl<const D: usize> WallPairs<'_, D> {
         rs: &[f64],
     ) {
         let prm = self.params;
-        let (k, visc, wall) = (prm.kernel, prm.visc, self.wall);
-        let inv_h = 1.0 / k.h();
+        let (k, visc, wall, inv_h) = (prm.kernel, prm.visc, self.wall, self.inv_h);
         for (&j, &r) in js.iter().zip(rs) {
             let j = j as usize;
             if r <= 0.0 {
@@ -842,7 +839,7 @@ mod tests {
                 let rij = sub(&f.pos[i], &f.pos[j]);
                 let vr = dot(&sub(&f.vel[i], &f.vel[j]), &rij);
                 moving += usize::from(vr < 0.0);
-                let coef = sim.p_rho2[i] + sim.p_rho2[j] + visc.pi(vr, r * r, f.rho[i], f.rho[j]);
+                let coef = f.p_rho2[i] + f.p_rho2[j] + visc.pi(vr, r * r, f.rho[i], f.rho[j]);
                 let s = -prm.m_fluid * coef * k.dw_dr(r) - prm.k_ff * prm.profile.f(r * inv_h);
                 axpy(&mut sum, s / r, &rij);
             }
@@ -850,7 +847,7 @@ mod tests {
             for (&j, &r) in js.iter().zip(rs) {
                 let j = j as usize;
                 let rij = sub(&f.pos[i], &w.pos[j]);
-                let coef = sim.p_rho2[i]
+                let coef = f.p_rho2[i]
                     + w.p[j] / (w.rho[j] * w.rho[j])
                     + visc.pi(dot(&f.vel[i], &rij), r * r, f.rho[i], w.rho[j]);
                 let kk = if w.wet[j] { prm.k_fw } else { prm.k_fn };
