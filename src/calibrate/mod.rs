@@ -11,6 +11,7 @@
 
 pub mod objective;
 pub mod store;
+pub mod surrogate;
 
 use crate::config::Config;
 use crate::experiment::Observation;
@@ -273,6 +274,8 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
 pub enum Method {
     NelderMead,
     ParticleSwarm,
+    /// Kriging surrogate with expected improvement ([`surrogate`])
+    Kriging,
 }
 
 impl std::str::FromStr for Method {
@@ -281,7 +284,10 @@ impl std::str::FromStr for Method {
         match s {
             "nelder-mead" | "nm" => Ok(Method::NelderMead),
             "pso" | "particle-swarm" => Ok(Method::ParticleSwarm),
-            _ => Err(format!("unknown method `{s}`: use nelder-mead or pso")),
+            "kriging" | "ego" => Ok(Method::Kriging),
+            _ => Err(format!(
+                "unknown method `{s}`: use nelder-mead, pso or kriging"
+            )),
         }
     }
 }
@@ -404,19 +410,20 @@ pub fn calibrate(
     };
     let u0 = settings.space.to_unit(&settings.start);
     let k = u0.len();
+    // the start and one step of 0.2 (a fifth of each range) along every axis: Nelder–Mead's
+    // simplex and the surrogate's first design
+    let mut simplex = vec![u0.clone()];
+    for i in 0..k {
+        let mut v = u0.clone();
+        v[i] = if v[i] + 0.2 <= 1.0 {
+            v[i] + 0.2
+        } else {
+            v[i] - 0.2
+        };
+        simplex.push(v);
+    }
     let result = match settings.method {
         Method::NelderMead => {
-            // a simplex of the start and one step of 0.2 (a fifth of each range) along every axis
-            let mut simplex = vec![u0.clone()];
-            for i in 0..k {
-                let mut v = u0.clone();
-                v[i] = if v[i] + 0.2 <= 1.0 {
-                    v[i] + 0.2
-                } else {
-                    v[i] - 0.2
-                };
-                simplex.push(v);
-            }
             let solver = NelderMead::new(simplex)
                 .with_sd_tolerance(1e-4)
                 .map_err(|e| e.to_string())?;
@@ -431,6 +438,15 @@ pub fn calibrate(
                 .with_rng_generator(rand::rngs::StdRng::seed_from_u64(settings.seed));
             Executor::new(problem, solver)
                 .configure(|s| s.max_iters(settings.budget.div_ceil(particles) as u64))
+                .run()
+                .map(|_| ())
+        }
+        Method::Kriging => {
+            simplex.truncate(settings.budget);
+            let iters = settings.budget - simplex.len();
+            let solver = surrogate::Kriging::new(simplex, settings.seed);
+            Executor::new(problem, solver)
+                .configure(|s| s.max_iters(iters as u64))
                 .run()
                 .map(|_| ())
         }
@@ -544,6 +560,110 @@ mod tests {
         }
     }
 
+    /// The stand-in with the real problem's two kinds of roughness: every angle scatters by
+    /// N(0, σ²) from one parameter set to the next (the same for the same set, as a simulation
+    /// is deterministic), and a droplet slides when its mass exceeds a critical mass
+    /// 22.5 mg·s_fw/s_fw,opt (every status right at the optimum, one wrong for s_fw 11 % off).
+    struct NoisyStandIn {
+        clean: StandIn,
+        sigma_deg: f64,
+        seed: u64,
+    }
+
+    impl NoisyStandIn {
+        fn outcome(&self, p: &Params, mass_mg: f64, noisy: bool) -> SimOutcome {
+            use crate::status::Status;
+            use rand::Rng;
+            let mut o = self.clean.simulate(p, mass_mg);
+            o.status = Some(if mass_mg > 22.5 * p[1] / OPT[1] {
+                Status::Moving
+            } else {
+                Status::Retent
+            });
+            if noisy && self.sigma_deg > 0.0 {
+                let mut bytes: Vec<u8> = p.iter().flat_map(|v| v.to_le_bytes()).collect();
+                bytes.extend(mass_mg.to_le_bytes());
+                bytes.extend(self.seed.to_le_bytes());
+                let mut rng = rand::rngs::StdRng::seed_from_u64(store::fnv1a(&bytes));
+                let mut normal = || {
+                    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+                    (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+                };
+                o.receding_deg = o.receding_deg.map(|a| a + self.sigma_deg * normal());
+                o.advancing_deg = o.advancing_deg.map(|a| a + self.sigma_deg * normal());
+            }
+            o
+        }
+
+        /// The objective without the angles' scatter: what a calibration's answer is worth.
+        fn true_objective(&self, p: &Params) -> f64 {
+            let outcomes: Vec<SimOutcome> = self
+                .clean
+                .obs
+                .iter()
+                .map(|o| self.outcome(p, o.mass_mg, false))
+                .collect();
+            objective::evaluate(&outcomes, &self.clean.obs).total
+        }
+    }
+
+    impl Simulator for NoisyStandIn {
+        fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
+            self.outcome(p, mass_mg, true)
+        }
+    }
+
+    /// Every method against the noisy stand-in at the real problem's budgets, over 30 noise
+    /// draws: the true objective of the point each one returns (quartiles), and the objective it
+    /// reported for it. `cargo test --release --lib method_comparison -- --ignored --nocapture`
+    #[test]
+    #[ignore = "a measurement: prints the comparison table"]
+    fn method_comparison_on_the_noisy_stand_in() {
+        let quartiles = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+            (q(0.25), q(0.5), q(0.75))
+        };
+        println!(
+            "| σ per angle | budget | method | true J of the answer: q25 / median / q75 | reported J (median) | right statuses (median of 5) |"
+        );
+        println!("|---|---|---|---|---|---|");
+        for sigma in [0.0, 3.0, 7.0] {
+            for budget in [12, 24] {
+                for method in [Method::NelderMead, Method::ParticleSwarm, Method::Kriging] {
+                    let (mut truth, mut reported, mut right) = (vec![], vec![], vec![]);
+                    for rep in 1..=30u64 {
+                        let (clean, mut settings) = setup(method, budget);
+                        settings.seed = rep;
+                        let obs = clean.obs.clone();
+                        let sim = NoisyStandIn {
+                            clean,
+                            sigma_deg: sigma,
+                            seed: rep,
+                        };
+                        let cal = calibrate(&sim, &obs, &settings, &mut |_, _| {}).unwrap();
+                        truth.push(sim.true_objective(&cal.best.params));
+                        reported.push(cal.best.objective.total);
+                        let p = cal.best.params;
+                        right.push(
+                            obs.iter()
+                                .filter(|o| {
+                                    sim.outcome(&p, o.mass_mg, false).status == Some(o.status)
+                                })
+                                .count() as f64,
+                        );
+                    }
+                    let (a, b, c) = quartiles(truth);
+                    println!(
+                        "| {sigma}° | {budget} | {method:?} | {a:.2} / {b:.2} / {c:.2} | {:.2} | {:.0} |",
+                        quartiles(reported).1,
+                        quartiles(right).1
+                    );
+                }
+            }
+        }
+    }
+
     fn setup(method: Method, budget: usize) -> (StandIn, Settings) {
         let obs = crate::experiment::load(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -573,6 +693,7 @@ mod tests {
         for (method, budget, goal) in [
             (Method::NelderMead, 150, 0.5),
             (Method::ParticleSwarm, 200, 2.0),
+            (Method::Kriging, 40, 1.0),
         ] {
             let (sim, settings) = setup(method, budget);
             let obs = sim.obs.clone();

@@ -85,13 +85,13 @@ struct CalibrateArgs {
     /// masses to leave out of the fit and report separately (comma-separated)
     #[arg(long)]
     holdout: Option<String>,
-    /// nelder-mead or pso
+    /// nelder-mead, pso or kriging (surrogate with expected improvement)
     #[arg(long, default_value = "nelder-mead")]
     method: String,
     /// maximum number of evaluations (each simulates every fitted mass once)
     #[arg(long, default_value_t = 12)]
     budget: usize,
-    /// seed of the particle swarm
+    /// seed of the particle swarm and of the surrogate's candidate points
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// hold a parameter at a value, e.g. --fix c=12 (s_ff, s_fw, s_fn, c)

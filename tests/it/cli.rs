@@ -359,6 +359,35 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
 }
 
 #[test]
+fn the_surrogate_method_runs_past_its_design_and_resumes_from_the_store() {
+    let out = tmp("cal-kriging");
+    // five design points (start + one step per parameter) and one surrogate proposal
+    let args = tiny_calibration(
+        out.to_str().unwrap(),
+        &["--method", "kriging", "--budget", "6"],
+    );
+    calibrate_expecting(&args, 12, 0);
+    let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
+    let params: Vec<String> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).take(4).collect::<Vec<_>>().join(","))
+        .collect();
+    assert_eq!(params.len(), 6);
+    let mut distinct = params.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(
+        distinct.len(),
+        6,
+        "the proposal repeats an evaluated point: {params:?}"
+    );
+    // the seeded proposal is the same again, so every simulation comes from the store
+    calibrate_expecting(&args, 0, 12);
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
 fn several_seeds_simulate_each_mass_once_per_seed() {
     let out = tmp("cal-seeds");
     let o = out.to_str().unwrap();
