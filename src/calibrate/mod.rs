@@ -4,7 +4,8 @@
 //! Kept apart as argmin keeps them: the [`Simulator`] (what one evaluation of one mass costs, a
 //! trait so the loop can be tested against a cheap stand-in), the pure [`objective`], the search
 //! [`Space`] (the physical parameters mapped to a unit cube: log s, linear c), the solvers
-//! (argmin's Nelder–Mead and particle swarm, seeded) and the observer (a callback per evaluation).
+//! (argmin's Nelder–Mead and particle swarm, and the Kriging surrogate of [`surrogate`] as an
+//! argmin solver; all seeded) and the observer (a callback per evaluation).
 //!
 //! The time step follows c: Δt = 0.2·h/c, below the acoustic CFL limit 0.25·h/c, so a larger c
 //! stays stable.
@@ -237,6 +238,116 @@ impl SphSimulator {
         }
         let _ = self.store.put(&cfg, &outcome);
         outcome
+    }
+}
+
+/// How much the angles scatter between jitter seeds at one parameter set, and the objective's
+/// noise floor that scatter implies ([`objective::noise_floor`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct SeedScatter {
+    pub seeds: Vec<u64>,
+    pub per_mass: Vec<SeedAngles>,
+    /// the seeds' standard deviation, pooled over the masses: √(mean of the per-mass variances)
+    pub sd_receding_deg: f64,
+    pub sd_advancing_deg: f64,
+    /// mean deviations (%) and J a model exactly on the experiment would read with one seed
+    pub floor_one_seed: Floor,
+    /// the same for the average of all the seeds
+    pub floor_all_seeds: Floor,
+}
+
+/// One mass's angles and statuses, seed by seed.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeedAngles {
+    pub mass_mg: f64,
+    pub receding_deg: Vec<f64>,
+    pub advancing_deg: Vec<f64>,
+    pub status: Vec<Option<crate::status::Status>>,
+}
+
+/// A noise floor: θR and θA mean deviations (%) and the objective ½(θR + θA).
+#[derive(Clone, Debug, Serialize)]
+pub struct Floor {
+    pub receding_pct: f64,
+    pub advancing_pct: f64,
+    pub objective: f64,
+}
+
+impl SeedScatter {
+    /// From every seed's outcome, mass by mass; `None` with fewer than two seeds, or if any run
+    /// failed or could not be measured.
+    pub fn from_outcomes(
+        seeds: &[u64],
+        each: &[(f64, Vec<SimOutcome>)],
+        obs: &[Observation],
+    ) -> Option<SeedScatter> {
+        if seeds.len() < 2 {
+            return None;
+        }
+        let var = |xs: &[f64]| {
+            let m = xs.iter().sum::<f64>() / xs.len() as f64;
+            xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64
+        };
+        let mut per_mass = Vec::new();
+        let (mut vr, mut va) = (0.0, 0.0);
+        for (m, outs) in each {
+            let r: Option<Vec<f64>> = outs.iter().map(|o| o.receding_deg).collect();
+            let a: Option<Vec<f64>> = outs.iter().map(|o| o.advancing_deg).collect();
+            let (r, a) = (r?, a?);
+            vr += var(&r) / each.len() as f64;
+            va += var(&a) / each.len() as f64;
+            per_mass.push(SeedAngles {
+                mass_mg: *m,
+                receding_deg: r,
+                advancing_deg: a,
+                status: outs.iter().map(|o| o.status).collect(),
+            });
+        }
+        let used: Vec<Observation> = obs
+            .iter()
+            .filter(|o| each.iter().any(|(m, _)| *m == o.mass_mg))
+            .cloned()
+            .collect();
+        let (sr, sa) = (vr.sqrt(), va.sqrt());
+        let floor = |n: usize| {
+            let (r, a) = objective::noise_floor(&used, sr, sa, n);
+            Floor {
+                receding_pct: r,
+                advancing_pct: a,
+                objective: 0.5 * (r + a),
+            }
+        };
+        Some(SeedScatter {
+            seeds: seeds.to_vec(),
+            per_mass,
+            sd_receding_deg: sr,
+            sd_advancing_deg: sa,
+            floor_one_seed: floor(1),
+            floor_all_seeds: floor(seeds.len()),
+        })
+    }
+}
+
+impl SphSimulator {
+    /// The seed scatter at `p` over `masses` (every seed's run, from the store when finished).
+    pub fn seed_scatter(
+        &self,
+        p: &Params,
+        masses: &[f64],
+        obs: &[Observation],
+    ) -> Option<SeedScatter> {
+        let each: Vec<(f64, Vec<SimOutcome>)> = masses
+            .iter()
+            .map(|&m| {
+                let outs = self
+                    .seeds
+                    .iter()
+                    .map(|&s| self.simulate_seed(p, m, s))
+                    .collect();
+                (m, outs)
+            })
+            .collect();
+        SeedScatter::from_outcomes(&self.seeds, &each, obs)
     }
 }
 

@@ -106,6 +106,31 @@ pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
     }
 }
 
+/// The objective's noise floor: the mean relative deviations (θR, θA, in %) that a model whose
+/// mean angles equal the experiment exactly would still read, when each angle scatters from run
+/// to run as N(0, σ²) and `seeds` runs are averaged. With X ~ N(0, σ²/N), E|X| = σ·√(2/π)/√N,
+/// so the floor is that over θ_exp, averaged over the masses.
+pub fn noise_floor(
+    obs: &[Observation],
+    sigma_r_deg: f64,
+    sigma_a_deg: f64,
+    seeds: usize,
+) -> (f64, f64) {
+    let k = (2.0 / std::f64::consts::PI).sqrt() / (seeds.max(1) as f64).sqrt();
+    let n = obs.len().max(1) as f64;
+    let r = obs
+        .iter()
+        .map(|o| 100.0 * k * sigma_r_deg / o.receding_deg)
+        .sum::<f64>()
+        / n;
+    let a = obs
+        .iter()
+        .map(|o| 100.0 * k * sigma_a_deg / o.advancing_deg)
+        .sum::<f64>()
+        / n;
+    (r, a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,5 +191,57 @@ mod tests {
         let j = evaluate(&[outcome(10.0, 50.0, 80.0, Status::Retent), bad], &obs);
         assert_eq!(j.failed, 1);
         assert!((j.total - UNSTABLE_PENALTY / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_noise_floor_is_the_mean_deviation_of_a_perfect_but_scattered_model() {
+        use rand::{Rng, SeedableRng};
+        let obs = vec![
+            Observation {
+                mass_mg: 10.0,
+                receding_deg: 60.0,
+                advancing_deg: 80.0,
+                status: Status::Retent,
+            },
+            Observation {
+                mass_mg: 30.0,
+                receding_deg: 40.0,
+                advancing_deg: 80.0,
+                status: Status::Moving,
+            },
+        ];
+        let (sr, sa, seeds) = (8.0, 5.0, 3);
+        let (fr, fa) = noise_floor(&obs, sr, sa, seeds);
+        // by hand: √(2/π)/√3 = 0.46066; θR (8/60 + 8/40)/2, θA 5/80
+        let k = (2.0 / std::f64::consts::PI).sqrt() / 3f64.sqrt();
+        assert!((fr - 100.0 * k * (8.0 / 60.0 + 8.0 / 40.0) / 2.0).abs() < 1e-12);
+        assert!((fa - 100.0 * k * 5.0 / 80.0).abs() < 1e-12);
+        // and by sampling: the objective of seed-averaged exact angles plus normal scatter
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let mut normal = || {
+            let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+            (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        };
+        let draws = 20_000;
+        let (mut mr, mut ma) = (0.0, 0.0);
+        for _ in 0..draws {
+            let mut avg = |s: f64| (0..seeds).map(|_| s * normal()).sum::<f64>() / seeds as f64;
+            let outs: Vec<SimOutcome> = obs
+                .iter()
+                .map(|o| {
+                    outcome(
+                        o.mass_mg,
+                        o.receding_deg + avg(sr),
+                        o.advancing_deg + avg(sa),
+                        o.status,
+                    )
+                })
+                .collect();
+            let j = evaluate(&outs, &obs);
+            mr += j.mean_dev_receding_pct / draws as f64;
+            ma += j.mean_dev_advancing_pct / draws as f64;
+        }
+        assert!((mr / fr - 1.0).abs() < 0.02, "{mr} vs {fr}");
+        assert!((ma / fa - 1.0).abs() < 0.02, "{ma} vs {fa}");
     }
 }

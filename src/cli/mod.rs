@@ -85,8 +85,8 @@ struct CalibrateArgs {
     /// masses to leave out of the fit and report separately (comma-separated)
     #[arg(long)]
     holdout: Option<String>,
-    /// nelder-mead, pso or kriging (surrogate with expected improvement)
-    #[arg(long, default_value = "nelder-mead")]
+    /// kriging (surrogate with expected improvement), nelder-mead or pso
+    #[arg(long, default_value = "kriging")]
     method: String,
     /// maximum number of evaluations (each simulates every fitted mass once)
     #[arg(long, default_value_t = 12)]
@@ -478,6 +478,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         c.scene.mass_mg = base.scene.mass_mg;
         c
     };
+    let scatter = pool.install(|| sim.seed_scatter(&cal.best.params, &fit, &obs));
     let ran = sim.ran.load(std::sync::atomic::Ordering::Relaxed);
     let summary = serde_json::json!({
         "version": dropcal::VERSION,
@@ -497,6 +498,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         "best_outcomes": cal.best.outcomes,
         "holdout_outcomes": held,
         "holdout_objective": held_obj,
+        "seed_scatter": scatter,
         "simulations_run": ran,
         "simulations_in_store_before": stored_before,
         "wall_time_s": cal.wall_time_s,
@@ -605,6 +607,19 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         println!(
             "  held out {:?} mg: θR {:.2} %, θA {:.2} %, {} wrong status, {} failed",
             holdout, h.mean_dev_receding_pct, h.mean_dev_advancing_pct, h.wrong_status, h.failed
+        );
+    }
+    if let Some(sc) = &scatter {
+        println!(
+            "  seed scatter at the best point: θR sd {:.1}°, θA sd {:.1}° ({} seeds); an exact model would still read J ≈ {:.1} with one seed (θR {:.1} %, θA {:.1} %), {:.1} with {}",
+            sc.sd_receding_deg,
+            sc.sd_advancing_deg,
+            sc.seeds.len(),
+            sc.floor_one_seed.objective,
+            sc.floor_one_seed.receding_pct,
+            sc.floor_one_seed.advancing_pct,
+            sc.floor_all_seeds.objective,
+            sc.seeds.len()
         );
     }
     let requested = (cal.evaluations.len() * fit.len() + holdout.len()) * a.seeds;

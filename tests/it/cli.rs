@@ -396,6 +396,25 @@ fn several_seeds_simulate_each_mass_once_per_seed() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["jitter_seeds"], serde_json::json!([1, 2]));
+    // the scatter is read from the two seeds' stored runs (no simulation of its own: 4 above)
+    let sc = &s["seed_scatter"];
+    let r = sc["per_mass"][0]["receding_deg"].as_array().unwrap();
+    assert_eq!(r.len(), 2);
+    let var = |v: &[serde_json::Value]| {
+        let x: Vec<f64> = v.iter().map(|x| x.as_f64().unwrap()).collect();
+        (x[0] - x[1]).powi(2) / 2.0
+    };
+    let pooled =
+        ((var(r) + var(sc["per_mass"][1]["receding_deg"].as_array().unwrap())) / 2.0).sqrt();
+    assert!(
+        (sc["sd_receding_deg"].as_f64().unwrap() - pooled).abs() < 1e-9,
+        "{sc}"
+    );
+    let (one, all) = (
+        &sc["floor_one_seed"]["objective"],
+        &sc["floor_all_seeds"]["objective"],
+    );
+    assert!((one.as_f64().unwrap() / all.as_f64().unwrap() - 2f64.sqrt()).abs() < 1e-9);
     calibrate_expecting(&args, 0, 4);
     let (code, _, err) = dropcal(&["calibrate", "--dim", "2", "--seeds", "0", "--out", o]);
     assert_eq!(code, 2);
