@@ -466,6 +466,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         b.finish_and_clear();
     }
     // the held-out masses at the best parameters, reported apart
+    let held_started = std::time::Instant::now();
     let held: Vec<calibrate::objective::SimOutcome> = pool.install(|| {
         holdout
             .iter()
@@ -473,6 +474,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             .collect()
     });
     let held_obj = (!held.is_empty()).then(|| calibrate::objective::evaluate(&held, &obs));
+    let held_wall_time_s = held_started.elapsed().as_secs_f64();
     let best_cfg = {
         let mut c = sim.config(&cal.best.params, base.scene.mass_mg);
         c.scene.mass_mg = base.scene.mass_mg;
@@ -502,6 +504,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         "simulations_run": ran,
         "simulations_in_store_before": stored_before,
         "wall_time_s": cal.wall_time_s,
+        "holdout_wall_time_s": held_wall_time_s,
     });
     let w = |name: &str, bytes: &[u8]| {
         dropcal::output::write_atomic(&out.join(name), bytes)
@@ -627,7 +630,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         "{ran} simulations run, {} taken from the store ({} were stored before); {:.0} s; results in {}",
         requested.saturating_sub(ran),
         stored_before,
-        cal.wall_time_s,
+        cal.wall_time_s + held_wall_time_s,
         out.display()
     );
     Ok(ExitCode::SUCCESS)

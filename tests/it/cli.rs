@@ -435,6 +435,10 @@ fn held_out_masses_are_simulated_at_the_best_parameters_and_reported_apart() {
     assert_eq!(s["holdout_outcomes"].as_array().unwrap().len(), 1);
     assert_eq!(s["holdout_outcomes"][0]["mass_mg"], 30.0);
     assert_eq!(s["best_outcomes"].as_array().unwrap().len(), 1);
+    // the held-out run's time is its own, not inside the loop's
+    let held_s = s["holdout_wall_time_s"].as_f64().unwrap();
+    let sim_s = s["holdout_outcomes"][0]["wall_time_s"].as_f64().unwrap();
+    assert!(held_s >= sim_s, "{held_s} < {sim_s}");
     std::fs::remove_dir_all(&out).ok();
 }
 
