@@ -304,12 +304,9 @@ fn contact_angle(
         return Err("too few interface points near the contact point (the droplet is too small or not on the wall)".into());
     }
     let n = fits.len() as f64;
-    let mean = fits.iter().map(|f| f.0).sum::<f64>() / n;
-    let spread = if fits.len() > 1 {
-        (fits.iter().map(|f| (f.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        0.0
-    };
+    let (mean, var) =
+        crate::stats::mean_and_variance(fits.iter().map(|f| f.0)).expect("fits is not empty");
+    let spread = var.sqrt();
     let fit_err = fits.iter().map(|f| f.1).sum::<f64>() / n;
     let zc = fits.iter().map(|f| f.2[1]).sum::<f64>() / n;
     Ok(ContactAngle {

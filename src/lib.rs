@@ -15,6 +15,7 @@ pub mod report;
 pub mod run;
 pub mod scene;
 pub mod sph;
+pub mod stats;
 pub mod status;
 pub mod stress;
 pub mod validate;

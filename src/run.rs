@@ -142,14 +142,11 @@ pub fn window_angles(
             .filter(|s| s.t >= t0 - 1e-12)
             .filter_map(f)
             .collect();
-        if v.is_empty() {
-            return None;
-        }
+        let (mean, var) = crate::stats::mean_and_variance(v.iter().map(|x| x.0))?;
         let n = v.len() as f64;
-        let mean = v.iter().map(|x| x.0).sum::<f64>() / n;
         let fit = v.iter().map(|x| x.1).sum::<f64>() / n;
         let ci = if v.len() > 2 {
-            let sd = (v.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let sd = var.sqrt();
             let t = StudentsT::new(0.0, 1.0, n - 1.0)
                 .map(|d| d.inverse_cdf(0.975))
                 .unwrap_or(f64::NAN);

@@ -184,12 +184,7 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
         if xs.len() != each.len() {
             return (None, None);
         }
-        let m = xs.iter().sum::<f64>() / n;
-        let var = if each.len() > 1 {
-            xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
+        let (m, var) = crate::stats::mean_and_variance(xs.iter().copied()).expect("one per seed");
         let own: f64 = each.iter().filter_map(e).map(|x| x * x).sum();
         (Some(m), Some((var / n + own / (n * n)).sqrt()))
     };
@@ -285,8 +280,9 @@ impl SeedScatter {
             return None;
         }
         let var = |xs: &[f64]| {
-            let m = xs.iter().sum::<f64>() / xs.len() as f64;
-            xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64
+            crate::stats::mean_and_variance(xs.iter().copied())
+                .expect("one per seed")
+                .1
         };
         let mut per_mass = Vec::new();
         let (mut vr, mut va) = (0.0, 0.0);
@@ -684,7 +680,6 @@ mod tests {
     impl NoisyStandIn {
         fn outcome(&self, p: &Params, mass_mg: f64, noisy: bool) -> SimOutcome {
             use crate::status::Status;
-            use rand::Rng;
             let mut o = self.clean.simulate(p, mass_mg);
             o.status = Some(if mass_mg > 22.5 * p[1] / OPT[1] {
                 Status::Moving
@@ -696,10 +691,7 @@ mod tests {
                 bytes.extend(mass_mg.to_le_bytes());
                 bytes.extend(self.seed.to_le_bytes());
                 let mut rng = rand::rngs::StdRng::seed_from_u64(store::fnv1a(&bytes));
-                let mut normal = || {
-                    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-                    (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-                };
+                let mut normal = || crate::stats::standard_normal(&mut rng);
                 o.receding_deg = o.receding_deg.map(|a| a + self.sigma_deg * normal());
                 o.advancing_deg = o.advancing_deg.map(|a| a + self.sigma_deg * normal());
             }

@@ -149,25 +149,23 @@ mod tests {
         }
     }
 
+    /// 10 mg retained with θR `r10` and 30 mg moving with θR 40°, both θA 80°.
+    fn two_masses(r10: f64) -> Vec<Observation> {
+        let o = |mass_mg, receding_deg, status| Observation {
+            mass_mg,
+            receding_deg,
+            advancing_deg: 80.0,
+            status,
+        };
+        vec![o(10.0, r10, Status::Retent), o(30.0, 40.0, Status::Moving)]
+    }
+
     #[test]
     fn deviations_follow_the_thesis_definition() {
         // thesis table 4.3, 10 mg: 68°38′ against 68°12′ is 0.63 %
         let d = deviation_pct(68.0 + 12.0 / 60.0, 68.0 + 38.0 / 60.0);
         assert!((d - 0.63).abs() < 0.005, "{d}");
-        let obs = vec![
-            Observation {
-                mass_mg: 10.0,
-                receding_deg: 50.0,
-                advancing_deg: 80.0,
-                status: Status::Retent,
-            },
-            Observation {
-                mass_mg: 30.0,
-                receding_deg: 40.0,
-                advancing_deg: 80.0,
-                status: Status::Moving,
-            },
-        ];
+        let obs = two_masses(50.0);
         let j = evaluate(
             &[
                 outcome(10.0, 55.0, 80.0, Status::Retent),
@@ -195,21 +193,8 @@ mod tests {
 
     #[test]
     fn the_noise_floor_is_the_mean_deviation_of_a_perfect_but_scattered_model() {
-        use rand::{Rng, SeedableRng};
-        let obs = vec![
-            Observation {
-                mass_mg: 10.0,
-                receding_deg: 60.0,
-                advancing_deg: 80.0,
-                status: Status::Retent,
-            },
-            Observation {
-                mass_mg: 30.0,
-                receding_deg: 40.0,
-                advancing_deg: 80.0,
-                status: Status::Moving,
-            },
-        ];
+        use rand::SeedableRng;
+        let obs = two_masses(60.0);
         let (sr, sa, seeds) = (8.0, 5.0, 3);
         let (fr, fa) = noise_floor(&obs, sr, sa, seeds);
         // by hand: √(2/π)/√3 = 0.46066; θR (8/60 + 8/40)/2, θA 5/80
@@ -218,10 +203,7 @@ mod tests {
         assert!((fa - 100.0 * k * 5.0 / 80.0).abs() < 1e-12);
         // and by sampling: the objective of seed-averaged exact angles plus normal scatter
         let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-        let mut normal = || {
-            let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-            (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-        };
+        let mut normal = || crate::stats::standard_normal(&mut rng);
         let draws = 20_000;
         let (mut mr, mut ma) = (0.0, 0.0);
         for _ in 0..draws {
