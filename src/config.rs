@@ -7,6 +7,9 @@ use crate::sph::wall::WetRule;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// `data/start-3d.toml`, the 3D calibration's default start ([`Config::calibration_start`]).
+pub const START_3D: &str = include_str!("../data/start-3d.toml");
+
 /// A configuration error: always names the field, key or file at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -502,6 +505,20 @@ impl Config {
             None => None,
         };
         Self::resolve_table(dim, file_table, sets)
+    }
+
+    /// The base of a calibration given no `--config`: in 3D `data/start-3d.toml` (built in),
+    /// the best point of the most recent committed calibration of all masses; in 2D the
+    /// thesis's table 4.1. `sets` apply over it.
+    pub fn calibration_start(dim: usize, sets: &[String]) -> Result<Self, ConfigError> {
+        if dim != 3 {
+            return Self::resolve_table(Some(dim), None, sets);
+        }
+        let t: toml::Table = toml::from_str(START_3D).map_err(|e| ConfigError::Parse {
+            path: "data/start-3d.toml (built in)".into(),
+            msg: e.message().to_string(),
+        })?;
+        Self::resolve_table(Some(3), Some(t), sets)
     }
 
     /// A configuration written by [`Config::to_toml`] (perhaps by an older version, without

@@ -2,10 +2,11 @@
 //! validating `data/experiment.csv`.
 
 use crate::status::Status;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// One measured droplet.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     pub mass_mg: f64,
     /// receding angle θR (degrees)
@@ -113,9 +114,56 @@ pub fn load(path: &Path) -> Result<Vec<Observation>, DataError> {
     Ok(out)
 }
 
+/// The experiment at `mass_mg`: the measured droplet, or between two measured masses the
+/// angles interpolated linearly and the status they share (`Undecided` where they differ, so a
+/// held-out mass between a retained and a moving droplet is not scored on its status). `None`
+/// outside the measured range.
+pub fn at(obs: &[Observation], mass_mg: f64) -> Option<Observation> {
+    if let Some(o) = obs.iter().find(|o| o.mass_mg == mass_mg) {
+        return Some(o.clone());
+    }
+    let below = obs
+        .iter()
+        .filter(|o| o.mass_mg < mass_mg)
+        .max_by(|a, b| a.mass_mg.total_cmp(&b.mass_mg))?;
+    let above = obs
+        .iter()
+        .filter(|o| o.mass_mg > mass_mg)
+        .min_by(|a, b| a.mass_mg.total_cmp(&b.mass_mg))?;
+    let t = (mass_mg - below.mass_mg) / (above.mass_mg - below.mass_mg);
+    let lerp = |a: f64, b: f64| a + t * (b - a);
+    Some(Observation {
+        mass_mg,
+        receding_deg: lerp(below.receding_deg, above.receding_deg),
+        advancing_deg: lerp(below.advancing_deg, above.advancing_deg),
+        status: if below.status == above.status {
+            below.status
+        } else {
+            Status::Undecided
+        },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn between_measured_masses_the_angles_interpolate_and_a_shared_status_carries() {
+        let obs = load(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/experiment.csv"
+        )))
+        .unwrap();
+        let o = at(&obs, 12.5).unwrap();
+        assert!((o.receding_deg - 0.5 * (68.6333 + 47.45)).abs() < 1e-9);
+        assert!((o.advancing_deg - 0.5 * (79.6833 + 78.3167)).abs() < 1e-9);
+        assert_eq!(o.status, Status::Retent);
+        assert_eq!(at(&obs, 22.5).unwrap().status, Status::Undecided);
+        assert_eq!(at(&obs, 27.5).unwrap().status, Status::Moving);
+        assert_eq!(at(&obs, 20.0).unwrap(), obs[2]);
+        assert!(at(&obs, 9.0).is_none() && at(&obs, 31.0).is_none());
+    }
 
     #[test]
     fn the_shipped_data_loads_and_matches_the_spec() {

@@ -302,7 +302,17 @@ pub fn compare(base: Option<&CaseResult>, now: &CaseResult, tolerance_pp: f64) -
             continue;
         };
         let unstable_now = !m.stable && b.stable;
-        let status_flip = b.stable && m.stable && b.status != m.status;
+        // against the experiment a status is right (2), undecided (1) or wrong (0): a change
+        // towards right is better, any other change of status a flip
+        let score = |x: &MassResult| match (x.status, x.expected_status) {
+            (Some(s), Some(e)) if s == e => Some(2),
+            (Some(Status::Undecided), Some(_)) => Some(1),
+            (Some(_), Some(_)) => Some(0),
+            _ => None,
+        };
+        let changed = b.stable && m.stable && b.status != m.status;
+        let improved = changed && matches!((score(b), score(m)), (Some(x), Some(y)) if y > x);
+        let status_flip = changed && !improved;
         rows.push(row(
             "status",
             status_text(b),
@@ -313,7 +323,7 @@ pub fn compare(base: Option<&CaseResult>, now: &CaseResult, tolerance_pp: f64) -
                 Verdict::BecameUnstable
             } else if status_flip {
                 Verdict::StatusFlipped
-            } else if !b.stable && m.stable {
+            } else if improved || (!b.stable && m.stable) {
                 Verdict::Better
             } else {
                 Verdict::Same
@@ -728,6 +738,18 @@ mod tests {
             v(&case(5.0, 5.0, Status::Moving, true), 1.0),
             [StatusFlipped, Same, Same]
         );
+        // against the experiment's retent: undecided is worse than right, better than wrong
+        assert_eq!(
+            v(&case(5.0, 5.0, Status::Undecided, true), 1.0),
+            [StatusFlipped, Same, Same]
+        );
+        let wrong = case(5.0, 5.0, Status::Moving, true);
+        let now = case(5.0, 5.0, Status::Undecided, true);
+        let verdicts: Vec<Verdict> = compare(Some(&wrong), &now, 1.0)
+            .iter()
+            .map(|r| r.verdict)
+            .collect();
+        assert_eq!(verdicts, [Better, Same, Same]);
         let r = v(&case(5.0, 5.0, Status::Retent, false), 1.0);
         assert_eq!(r, [BecameUnstable, BecameUnstable, BecameUnstable]);
         assert!(r.iter().all(|x| x.fails()));

@@ -5,19 +5,21 @@
 //! of the centre of mass against time by least squares; the droplet is `moving` when the
 //! downward speed (minus the slope) exceeds `threshold_mm_s`, and `retent` otherwise. A droplet
 //! that slid off the lower end of the modelled wall is `moving`. The slope's 95 % confidence
-//! interval (Student's t, n − 2 degrees of freedom) is reported, so a speed whose interval
-//! straddles the threshold can be seen as undecided. A retained droplet still oscillates by a
+//! interval (Student's t, n − 2 degrees of freedom) is reported, and a speed whose interval
+//! contains the threshold is `undecided`. A retained droplet still oscillates by a
 //! few mm/s in its centre-of-mass velocity, which is why an instantaneous speed is not used.
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-/// The two outcomes of the thesis.
+/// The two outcomes of the thesis, and `Undecided` for a speed whose 95 % interval contains
+/// the threshold (a droplet at the edge of sliding, which a longer run would decide).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     Retent,
     Moving,
+    Undecided,
 }
 
 impl std::fmt::Display for Status {
@@ -25,6 +27,7 @@ impl std::fmt::Display for Status {
         f.write_str(match self {
             Status::Retent => "retent",
             Status::Moving => "moving",
+            Status::Undecided => "undecided",
         })
     }
 }
@@ -104,15 +107,18 @@ pub fn classify(
         .unzip();
     let (slope, half) = slope_ci95(&ts, &ys)?;
     let speed = -slope * 1e3;
-    let status = if slid_off || speed > threshold_mm_s {
+    let (lo, hi) = (speed - half * 1e3, speed + half * 1e3);
+    let status = if slid_off || lo > threshold_mm_s {
         Status::Moving
-    } else {
+    } else if hi <= threshold_mm_s {
         Status::Retent
+    } else {
+        Status::Undecided
     };
     Some(StatusResult {
         status,
         speed_mm_s: speed,
-        speed_ci95_mm_s: [speed - half * 1e3, speed + half * 1e3],
+        speed_ci95_mm_s: [lo, hi],
         window_s: [ts[0], t_end],
     })
 }
@@ -145,6 +151,19 @@ mod tests {
             Status::Moving
         );
         assert!(classify(&t[..2], &resting[..2], 0.0, 0.3, 5.0, false).is_none());
+        // 5 mm/s with a wobble as large as the signal: the interval contains the threshold
+        let edge: Vec<f64> = t
+            .iter()
+            .map(|&s| -0.005 * (s - 0.05).max(0.0) + 2e-5 * (s * 400.0).sin())
+            .collect();
+        let r = classify(&t, &edge, 0.05, 0.3, 5.0, false).unwrap();
+        assert!(
+            r.speed_ci95_mm_s[0] < 5.0 && r.speed_ci95_mm_s[1] > 5.0,
+            "{r:?}"
+        );
+        assert_eq!(r.status, Status::Undecided);
+        let r = classify(&t, &edge, 0.05, 0.3, 3.0, false).unwrap();
+        assert_eq!(r.status, Status::Moving, "{r:?}");
     }
 
     #[test]

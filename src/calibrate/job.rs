@@ -9,11 +9,15 @@
 
 use super::objective::{self, Objective};
 use super::store::Store;
-use super::{Evaluation, Method, Params, SeedScatter, Settings, Simulator, Space, SphSimulator};
+use super::{
+    Evaluation, Method, Params, SeedScatter, Settings, Simulator, Space, SphSimulator,
+    average_seeds,
+};
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
 use crate::results::{BEST_DIR, SimOutcome, VALIDATION_DIR, detail_file};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -39,6 +43,27 @@ pub struct CalibrateJob {
     pub out: PathBuf,
     /// run the quick validation of the best parameters
     pub validate: bool,
+    /// jitter seeds never used in the search, with which the best is re-simulated for the
+    /// reported result (from the base's `scene.seed` + [`FRESH_SEED_OFFSET`] on)
+    pub fresh_seeds: usize,
+}
+
+/// The fresh seeds start this far above the base seed, past any seed a search replicates with.
+pub const FRESH_SEED_OFFSET: u64 = 1000;
+
+/// The best point re-simulated with fresh seeds: the calibration's reported result.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FreshResult {
+    pub seeds: Vec<u64>,
+    /// seed means per fitted mass (± combines the seeds' scatter and the ruler's), and J on them
+    pub outcomes: Vec<SimOutcome>,
+    pub objective: Objective,
+    /// the same for the held-out masses, against the experiment interpolated between masses
+    pub holdout_outcomes: Vec<SimOutcome>,
+    pub holdout_objective: Option<Objective>,
+    /// every seed's angles at the fitted masses, their scatter and the noise floor it implies
+    pub scatter: Option<SeedScatter>,
+    pub wall_time_s: f64,
 }
 
 /// Where the calibration is after one more evaluation.
@@ -78,10 +103,18 @@ pub struct CalibrationSummary {
     pub evaluations: usize,
     pub evaluations_to_best: usize,
     pub best_params: NamedParams,
+    /// the search's reading of the best point (the seeds it was chosen on: biased low)
     pub best_objective: Objective,
     pub best_outcomes: Vec<SimOutcome>,
+    /// the best point re-simulated with fresh seeds, at the fitted and the held-out masses:
+    /// the result
+    pub fresh: FreshResult,
+    /// the experiment at the held-out masses (interpolated between measured masses)
+    pub holdout_experiment: Vec<Observation>,
     pub holdout_outcomes: Vec<SimOutcome>,
     pub holdout_objective: Option<Objective>,
+    /// every evaluated point's implausibility and the plausible region ([`super::history`])
+    pub plausible: super::history::HistoryMatch,
     /// with two or more seeds: the seeds' angles at the best point and the noise floor
     pub seed_scatter: Option<SeedScatter>,
     pub simulations_run: usize,
@@ -122,7 +155,7 @@ impl CalibrateJob {
             return Err("--budget must be at least 1".into());
         }
         let with_data: Vec<String> = self.obs.iter().map(|o| format!("{}", o.mass_mg)).collect();
-        for m in self.masses.iter().chain(&self.holdout) {
+        for m in &self.masses {
             if !self.obs.iter().any(|o| o.mass_mg == *m) {
                 return Err(format!(
                     "{m} mg has no experimental data in {} (masses with data: {})",
@@ -130,6 +163,18 @@ impl CalibrateJob {
                     with_data.join(", ")
                 ));
             }
+        }
+        for m in &self.holdout {
+            if crate::experiment::at(&self.obs, *m).is_none() {
+                return Err(format!(
+                    "held-out {m} mg is outside the masses with data in {} ({}): nothing to interpolate between",
+                    self.data_name,
+                    with_data.join(", ")
+                ));
+            }
+        }
+        if self.fresh_seeds == 0 {
+            return Err("--fresh-seeds must be at least 1".into());
         }
         let fit: Vec<f64> = self
             .masses
@@ -167,6 +212,7 @@ pub fn run(
         space: job.space.clone(),
         start,
         masses: fit.clone(),
+        seeds: (0..job.seeds as u64).map(|k| base.scene.seed + k).collect(),
     };
     let store = Store::open(&out.join("store")).map_err(|e| format!("{}: {e}", out.display()))?;
     let stored_before = store.len();
@@ -204,15 +250,95 @@ pub fn run(
         });
     };
     let cal = super::calibrate(&sim, &job.obs, &settings, &mut observer)?;
-    // the held-out masses at the best parameters, reported apart
+    // the result: the best point with seeds the search never saw, every mass at once
     let held_started = std::time::Instant::now();
-    let held: Vec<SimOutcome> = job
+    let fresh_seeds: Vec<u64> = (0..job.fresh_seeds as u64)
+        .map(|k| base.scene.seed + FRESH_SEED_OFFSET + k)
+        .collect();
+    let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
+    let jobs: Vec<(f64, u64)> = all
+        .iter()
+        .flat_map(|&m| fresh_seeds.iter().map(move |&s| (m, s)))
+        .collect();
+    let runs: Vec<SimOutcome> = jobs
+        .par_iter()
+        .map(|&(m, s)| Simulator::simulate_seed(&sim, &cal.best.params, m, s))
+        .collect();
+    let per_mass: Vec<(f64, Vec<SimOutcome>)> = all
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| {
+            let n = fresh_seeds.len();
+            (m, runs[i * n..(i + 1) * n].to_vec())
+        })
+        .collect();
+    let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
+    let (fresh_fit, held) = averaged.split_at(fit.len());
+    let holdout_experiment: Vec<Observation> = job
         .holdout
         .iter()
-        .map(|&m| Simulator::simulate(&sim, &cal.best.params, m))
+        .map(|&m| crate::experiment::at(&job.obs, m).expect("checked by fitted()"))
         .collect();
-    let holdout_objective = (!held.is_empty()).then(|| objective::evaluate(&held, &job.obs));
-    let holdout_wall_time_s = held_started.elapsed().as_secs_f64();
+    let holdout_objective =
+        (!held.is_empty()).then(|| objective::evaluate(held, &holdout_experiment));
+    let fresh = FreshResult {
+        seeds: fresh_seeds.clone(),
+        outcomes: fresh_fit.to_vec(),
+        objective: objective::evaluate(fresh_fit, &job.obs),
+        holdout_outcomes: held.to_vec(),
+        holdout_objective: holdout_objective.clone(),
+        scatter: SeedScatter::from_outcomes(&fresh_seeds, &per_mass[..fit.len()], &job.obs),
+        wall_time_s: held_started.elapsed().as_secs_f64(),
+    };
+    // what history matching concludes from the search's runs (from the store)
+    let plausible = match &cal.history {
+        Some(h) => h.clone(),
+        None => {
+            let mut runs: Vec<super::history::PointRuns> = Vec::new();
+            for e in &cal.evaluations {
+                if runs.iter().any(|r| r.params == e.params) {
+                    continue;
+                }
+                let each = fit
+                    .par_iter()
+                    .map(|&m| {
+                        settings
+                            .seeds
+                            .iter()
+                            .map(|&s| Simulator::simulate_seed(&sim, &e.params, m, s))
+                            .collect()
+                    })
+                    .collect();
+                runs.push(super::history::PointRuns {
+                    unit: settings.space.to_unit(&e.params),
+                    params: e.params,
+                    seeds: settings.seeds.clone(),
+                    each,
+                    wave: 1,
+                    index: e.index,
+                });
+            }
+            let noise = fresh.scatter.as_ref().map(|sc| {
+                sc.per_mass
+                    .iter()
+                    .map(|m| {
+                        let sd = |v: &[f64]| {
+                            crate::stats::mean_and_variance(v.iter().copied())
+                                .map_or(0.0, |(_, var)| var.sqrt())
+                        };
+                        super::history::NoiseOf {
+                            mass_mg: m.mass_mg,
+                            sd_receding_deg: sd(&m.receding_deg),
+                            sd_advancing_deg: sd(&m.advancing_deg),
+                        }
+                    })
+                    .collect()
+            });
+            super::history::match_points(&runs, &fit, &job.obs, 1, noise)
+        }
+    };
+    let held = held.to_vec();
+    let holdout_wall_time_s = fresh.wall_time_s;
     let best_cfg = {
         let mut c = sim.config(&cal.best.params, base.scene.mass_mg);
         c.scene.mass_mg = base.scene.mass_mg;
@@ -241,8 +367,11 @@ pub fn run(
         },
         best_objective: cal.best.objective.clone(),
         best_outcomes: cal.best.outcomes.clone(),
+        fresh,
+        holdout_experiment,
         holdout_outcomes: held,
         holdout_objective,
+        plausible,
         seed_scatter,
         simulations_run: sim.ran.load(std::sync::atomic::Ordering::Relaxed),
         simulations_in_store_before: stored_before,
@@ -262,7 +391,9 @@ pub fn run(
     // the best parameters' figure data, which the report draws
     let best_dir = out.join(BEST_DIR);
     for &m in fit.iter().chain(&job.holdout) {
-        if let Some(d) = sim.store.get_detail(&sim.config(&cal.best.params, m)) {
+        let mut c = sim.config(&cal.best.params, m);
+        c.scene.seed = fresh_seeds[0];
+        if let Some(d) = sim.store.get_detail(&c) {
             let bytes = serde_json::to_vec(&d).expect("serialises");
             std::fs::create_dir_all(&best_dir)
                 .and_then(|_| write_atomic(&best_dir.join(detail_file(m)), &bytes))

@@ -10,6 +10,7 @@
 //! The time step follows c: Δt = 0.2·h/c, below the acoustic CFL limit 0.25·h/c, so a larger c
 //! stays stable.
 
+pub mod history;
 pub mod job;
 pub mod objective;
 pub mod store;
@@ -47,7 +48,10 @@ pub struct Space {
 
 impl Space {
     /// Default bounds: the s around the thesis's values over about a decade each side (s_fn's
-    /// lower bound is the thesis's 3D value), c from the thesis's value up to 2.5 times it.
+    /// lower bound is the thesis's 3D value), c from the thesis's value up to 2.5 times it. In
+    /// 3D the region the stability map shows unstable is left out (`reports/stress-3d`: s_ff =
+    /// 0.1 and s_fn = 0.1 blow up at 10 mg, c = 8 m/s lets 30 mg compress past 20 %), so
+    /// s_ff ≤ 0.07, s_fn ≤ 0.05 and c ≥ 10 m/s.
     pub fn defaults(dim: usize) -> Self {
         if dim == 2 {
             Space {
@@ -57,8 +61,8 @@ impl Space {
             }
         } else {
             Space {
-                lo: [0.01, 0.005, 0.00005, 8.0],
-                hi: [0.1, 0.1, 0.08, 20.0],
+                lo: [0.01, 0.005, 0.00005, 10.0],
+                hi: [0.07, 0.1, 0.05, 20.0],
                 fixed: [None; 4],
             }
         }
@@ -129,7 +133,14 @@ impl Space {
 
 /// One simulation of one mass at one parameter set.
 pub trait Simulator: Sync {
+    /// The outcome at `params` for `mass_mg`, averaged over the simulator's own seeds.
     fn simulate(&self, params: &Params, mass_mg: f64) -> SimOutcome;
+    /// One run with jitter seed `seed` (replicates with common random numbers: the same seeds
+    /// at every point). A simulator without seeds answers [`Simulator::simulate`].
+    fn simulate_seed(&self, params: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+        let _ = seed;
+        self.simulate(params, mass_mg)
+    }
 }
 
 /// The real simulator: the configured scene with the parameters set, through the on-disk store.
@@ -160,14 +171,17 @@ impl SphSimulator {
 impl Simulator for SphSimulator {
     fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
         if self.seeds.len() <= 1 {
-            return self.simulate_seed(p, mass_mg, self.base.scene.seed);
+            return self.run_seed(p, mass_mg, self.base.scene.seed);
         }
         let each: Vec<SimOutcome> = self
             .seeds
             .par_iter()
-            .map(|&s| self.simulate_seed(p, mass_mg, s))
+            .map(|&s| self.run_seed(p, mass_mg, s))
             .collect();
         average_seeds(&each)
+    }
+    fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+        self.run_seed(p, mass_mg, seed)
     }
 }
 
@@ -191,18 +205,16 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
     };
     let (r, re) = avg(|o| o.receding_deg, |o| o.receding_err_deg);
     let (a, ae) = avg(|o| o.advancing_deg, |o| o.advancing_err_deg);
-    let moving = each
-        .iter()
-        .filter(|o| o.status == Some(crate::status::Status::Moving))
-        .count();
-    let retent = each
-        .iter()
-        .filter(|o| o.status == Some(crate::status::Status::Retent))
-        .count();
-    let status = match moving.cmp(&retent) {
-        std::cmp::Ordering::Greater => Some(crate::status::Status::Moving),
-        std::cmp::Ordering::Less => Some(crate::status::Status::Retent),
-        std::cmp::Ordering::Equal => each[0].status,
+    // the majority's status; a tie goes to the first seed's
+    use crate::status::Status;
+    let count = |s: Status| each.iter().filter(|o| o.status == Some(s)).count();
+    let counts = [Status::Retent, Status::Moving, Status::Undecided].map(|s| (count(s), s));
+    let top = counts.iter().map(|c| c.0).max().expect("three");
+    let tied: Vec<Status> = counts.iter().filter(|c| c.0 == top).map(|c| c.1).collect();
+    let status = if tied.len() == 1 {
+        Some(tied[0])
+    } else {
+        each[0].status
     };
     SimOutcome {
         mass_mg: each[0].mass_mg,
@@ -219,7 +231,7 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
 
 impl SphSimulator {
     /// One simulation of one mass with one seed, from the store when it finished before.
-    fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+    fn run_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
         let mut cfg = self.config(p, mass_mg);
         cfg.scene.seed = seed;
         if let Some(o) = self.store.get(&cfg) {
@@ -336,11 +348,7 @@ impl SphSimulator {
         let each: Vec<(f64, Vec<SimOutcome>)> = masses
             .iter()
             .map(|&m| {
-                let outs = self
-                    .seeds
-                    .iter()
-                    .map(|&s| self.simulate_seed(p, m, s))
-                    .collect();
+                let outs = self.seeds.iter().map(|&s| self.run_seed(p, m, s)).collect();
                 (m, outs)
             })
             .collect();
@@ -384,6 +392,8 @@ pub enum Method {
     ParticleSwarm,
     /// Kriging surrogate with expected improvement ([`surrogate`])
     Kriging,
+    /// history matching in waves with replicate seeds ([`history`])
+    History,
 }
 
 impl std::str::FromStr for Method {
@@ -393,8 +403,9 @@ impl std::str::FromStr for Method {
             "nelder-mead" | "nm" => Ok(Method::NelderMead),
             "pso" | "particle-swarm" => Ok(Method::ParticleSwarm),
             "kriging" | "ego" => Ok(Method::Kriging),
+            "history" | "history-matching" => Ok(Method::History),
             _ => Err(format!(
-                "unknown method `{s}`: use nelder-mead, pso or kriging"
+                "unknown method `{s}`: use history, kriging, nelder-mead or pso"
             )),
         }
     }
@@ -408,6 +419,10 @@ pub struct Evaluation {
     pub outcomes: Vec<SimOutcome>,
     pub objective: Objective,
     pub wall_time_s: f64,
+    /// jitter seeds averaged into the outcomes
+    pub seeds: usize,
+    /// history matching's largest implausibility at the point ([`history`])
+    pub implausibility: Option<f64>,
 }
 
 /// What the calibration was asked to do.
@@ -422,6 +437,8 @@ pub struct Settings {
     pub start: Params,
     /// masses fitted (each must have data)
     pub masses: Vec<f64>,
+    /// the replicate jitter seeds run at every point (common random numbers)
+    pub seeds: Vec<u64>,
 }
 
 /// The result of a calibration.
@@ -432,6 +449,8 @@ pub struct Calibration {
     /// 1-based index of the evaluation that first reached the best objective
     pub evaluations_to_best: usize,
     pub wall_time_s: f64,
+    /// the plausible region, from history matching
+    pub history: Option<history::HistoryMatch>,
 }
 
 /// Called after every evaluation with it and the best so far.
@@ -474,6 +493,8 @@ impl Problem<'_> {
             outcomes,
             objective,
             wall_time_s: t0.elapsed().as_secs_f64(),
+            seeds: self.settings.seeds.len().max(1),
+            implausibility: None,
         };
         let mut log = self.log.lock().expect("log");
         log.push(e.clone());
@@ -508,6 +529,30 @@ pub fn calibrate(
         return Err("the budget must be at least 1 evaluation".into());
     }
     let started = Instant::now();
+    if settings.method == Method::History {
+        let (log, matched) = history::history_match(sim, obs, settings, observer)?;
+        let mut cal = finish(log, started)?;
+        // the best of the points, replications included (a replicated point's last evaluation)
+        let best = matched
+            .points
+            .iter()
+            .min_by(|a, b| a.objective.total.total_cmp(&b.objective.total))
+            .expect("non-empty");
+        cal.best = cal
+            .evaluations
+            .iter()
+            .rfind(|e| e.params == best.params)
+            .expect("evaluated")
+            .clone();
+        cal.evaluations_to_best = cal
+            .evaluations
+            .iter()
+            .position(|e| e.params == best.params)
+            .expect("evaluated")
+            + 1;
+        cal.history = Some(matched);
+        return Ok(cal);
+    }
     let log = Mutex::new(Vec::new());
     let problem = Problem {
         sim,
@@ -549,6 +594,7 @@ pub fn calibrate(
                 .run()
                 .map(|_| ())
         }
+        Method::History => unreachable!("handled above"),
         Method::Kriging => {
             simplex.truncate(settings.budget);
             let iters = settings.budget - simplex.len();
@@ -574,6 +620,7 @@ fn finish(log: Vec<Evaluation>, started: Instant) -> Result<Calibration, String>
         best,
         evaluations: log,
         wall_time_s: started.elapsed().as_secs_f64(),
+        history: None,
     })
 }
 
@@ -715,6 +762,37 @@ mod tests {
         fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
             self.outcome(p, mass_mg, true)
         }
+        fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+            let other = NoisyStandIn {
+                clean: StandIn {
+                    obs: self.clean.obs.clone(),
+                    calls: Default::default(),
+                },
+                sigma_deg: self.sigma_deg,
+                seed: self.seed.wrapping_mul(1_000_003).wrapping_add(seed),
+            };
+            other.outcome(p, mass_mg, true)
+        }
+    }
+
+    /// A stand-in averaged over replicate seeds, as [`SphSimulator`] averages its seeds.
+    struct Replicated<'a> {
+        inner: &'a NoisyStandIn,
+        seeds: Vec<u64>,
+    }
+
+    impl Simulator for Replicated<'_> {
+        fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
+            let each: Vec<SimOutcome> = self
+                .seeds
+                .iter()
+                .map(|&s| self.inner.simulate_seed(p, mass_mg, s))
+                .collect();
+            average_seeds(&each)
+        }
+        fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
+            self.inner.simulate_seed(p, mass_mg, seed)
+        }
     }
 
     /// Every method against the noisy stand-in at the real problem's budgets, over 30 noise
@@ -729,37 +807,48 @@ mod tests {
             (q(0.25), q(0.5), q(0.75))
         };
         println!(
-            "| σ per angle | budget | method | true J of the answer: q25 / median / q75 | reported J (median) | right statuses (median of 5) |"
+            "| σ per angle | budget | seeds | simulations | method | true J of the answer: q25 / median / q75 | reported J (median) | right statuses (median of 5) |"
         );
-        println!("|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|");
         for sigma in [0.0, 3.0, 7.0] {
-            for budget in [12, 24] {
-                for method in [Method::NelderMead, Method::ParticleSwarm, Method::Kriging] {
+            for (budget, n_seeds) in [(12, 1u64), (24, 1), (12, 2)] {
+                for method in [
+                    Method::NelderMead,
+                    Method::ParticleSwarm,
+                    Method::Kriging,
+                    Method::History,
+                ] {
                     let (mut truth, mut reported, mut right) = (vec![], vec![], vec![]);
                     for rep in 1..=30u64 {
                         let (clean, mut settings) = setup(method, budget);
                         settings.seed = rep;
+                        settings.seeds = (1..=n_seeds).collect();
                         let obs = clean.obs.clone();
-                        let sim = NoisyStandIn {
+                        let noisy = NoisyStandIn {
                             clean,
                             sigma_deg: sigma,
                             seed: rep,
                         };
+                        let sim = Replicated {
+                            inner: &noisy,
+                            seeds: settings.seeds.clone(),
+                        };
                         let cal = calibrate(&sim, &obs, &settings, &mut |_, _| {}).unwrap();
-                        truth.push(sim.true_objective(&cal.best.params));
+                        truth.push(noisy.true_objective(&cal.best.params));
                         reported.push(cal.best.objective.total);
                         let p = cal.best.params;
                         right.push(
                             obs.iter()
                                 .filter(|o| {
-                                    sim.outcome(&p, o.mass_mg, false).status == Some(o.status)
+                                    noisy.outcome(&p, o.mass_mg, false).status == Some(o.status)
                                 })
                                 .count() as f64,
                         );
                     }
                     let (a, b, c) = quartiles(truth);
                     println!(
-                        "| {sigma}° | {budget} | {method:?} | {a:.2} / {b:.2} / {c:.2} | {:.2} | {:.0} |",
+                        "| {sigma}° | {budget} | {n_seeds} | {} | {method:?} | {a:.2} / {b:.2} / {c:.2} | {:.2} | {:.0} |",
+                        budget * n_seeds as usize * 5,
                         quartiles(reported).1,
                         quartiles(right).1
                     );
@@ -782,6 +871,7 @@ mod tests {
             space: Space::defaults(3),
             start: [0.0375, 0.0375, 0.005, 8.0],
             masses,
+            seeds: vec![1],
         };
         (
             StandIn {
@@ -906,8 +996,8 @@ mod tests {
         let p = s.to_physical(&[0.0, 1.0, 0.5, 0.5], &[0.0; 4]);
         assert!((p[0] - 0.01).abs() < 1e-15);
         assert!((p[1] - 0.1).abs() < 1e-15);
-        assert!((p[2] - (0.00005f64 * 0.08).sqrt()).abs() < 1e-12);
-        assert_eq!(p[3], 14.0);
+        assert!((p[2] - (0.00005f64 * 0.05).sqrt()).abs() < 1e-12);
+        assert_eq!(p[3], 15.0);
         let u = s.to_unit(&p);
         assert!((u[2] - 0.5).abs() < 1e-12 && (u[3] - 0.5).abs() < 1e-12);
     }

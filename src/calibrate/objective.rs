@@ -3,13 +3,16 @@
 //! For each mass with data, the thesis's relative deviations |θ_num − θ_exp| / θ_exp of the
 //! receding and the advancing angle (in %). The objective is
 //!
-//! J = ½(mean dev θR + mean dev θA) + 25·(wrong statuses)/n + 100·(unstable or unmeasured runs)/n
+//! J = ½(mean dev θR + mean dev θA) + 25·(wrong + ½·undecided statuses)/n
+//!     + 100·(unstable or unmeasured runs)/n
 //!
-//! so a wrong retent/moving status costs as much as a 25 % angle error, and a run that blew up
+//! so a wrong retent/moving status costs as much as a 25 % angle error, an undecided one (the
+//! speed's 95 % interval contains the threshold) half of that, and a run that blew up
 //! (or whose angles could not be read) 100 %: a penalty, not a crash, which keeps the optimiser
 //! away from the unstable region without ending the calibration.
 
 use crate::experiment::Observation;
+use crate::status::Status;
 use serde::{Deserialize, Serialize};
 
 /// Penalty (in objective points) of a wrong status, per mass.
@@ -26,6 +29,9 @@ pub struct Objective {
     pub mean_dev_receding_pct: f64,
     pub mean_dev_advancing_pct: f64,
     pub wrong_status: usize,
+    /// simulated statuses that were undecided (scored half wrong)
+    #[serde(default)]
+    pub undecided_status: usize,
     pub failed: usize,
     pub total: f64,
 }
@@ -39,7 +45,7 @@ pub fn deviation_pct(num: f64, exp: f64) -> f64 {
 pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
     let mut dr = Vec::new();
     let mut da = Vec::new();
-    let (mut wrong, mut failed) = (0, 0);
+    let (mut wrong, mut undecided, mut failed) = (0, 0, 0);
     for o in outcomes {
         let Some(e) = obs.iter().find(|e| e.mass_mg == o.mass_mg) else {
             continue;
@@ -51,8 +57,12 @@ pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
             }
             _ => failed += 1,
         }
-        if o.stable && o.status != Some(e.status) {
-            wrong += 1;
+        if o.stable && e.status != Status::Undecided {
+            match o.status {
+                Some(Status::Undecided) => undecided += 1,
+                s if s != Some(e.status) => wrong += 1,
+                _ => {}
+            }
         }
     }
     let n = outcomes.len().max(1) as f64;
@@ -64,12 +74,14 @@ pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
         }
     };
     let (mr, ma) = (mean(&dr), mean(&da));
-    let total =
-        0.5 * (mr + ma) + STATUS_PENALTY * wrong as f64 / n + UNSTABLE_PENALTY * failed as f64 / n;
+    let total = 0.5 * (mr + ma)
+        + STATUS_PENALTY * (wrong as f64 + 0.5 * undecided as f64) / n
+        + UNSTABLE_PENALTY * failed as f64 / n;
     Objective {
         mean_dev_receding_pct: mr,
         mean_dev_advancing_pct: ma,
         wrong_status: wrong,
+        undecided_status: undecided,
         failed,
         total,
     }

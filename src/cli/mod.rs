@@ -107,11 +107,12 @@ struct CalibrateArgs {
     /// masses to leave out of the fit and report separately (comma-separated)
     #[arg(long)]
     holdout: Option<String>,
-    /// kriging (surrogate with expected improvement), nelder-mead or pso
+    /// kriging (surrogate with expected improvement), history (history matching in waves with
+    /// replicate seeds), nelder-mead or pso
     #[arg(long, default_value = "kriging")]
     method: String,
-    /// maximum number of evaluations (each simulates every fitted mass once)
-    #[arg(long, default_value_t = 12)]
+    /// maximum number of evaluations (each simulates every fitted mass with every seed)
+    #[arg(long, default_value_t = 24)]
     budget: usize,
     /// seed of the particle swarm and of the surrogate's candidate points
     #[arg(long, default_value_t = 1)]
@@ -133,6 +134,10 @@ struct CalibrateArgs {
     /// and fit their average: N times the cost, a less noisy objective
     #[arg(long, default_value_t = 1)]
     seeds: usize,
+    /// re-simulate the best point with this many seeds never used in the search (from the
+    /// configured seed + 1000 on): the reported result, at the fitted and held-out masses
+    #[arg(long, default_value_t = 3)]
+    fresh_seeds: usize,
     /// at the end, run the quick physical validation of the best parameters (`dropcal validate
     /// --quick`, about a minute in 3D) into OUT/validation; the report includes it
     #[arg(long)]
@@ -405,8 +410,11 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
     let method: calibrate::Method = a.method.parse()?;
     let pool = thread_pool(a.opts.threads)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
-    let base = Config::resolve(Some(dim), a.opts.config.as_deref(), &a.opts.sets)
-        .map_err(|e| e.to_string())?;
+    let base = match a.opts.config.as_deref() {
+        Some(file) => Config::resolve(Some(dim), Some(file), &a.opts.sets),
+        None => Config::calibration_start(dim, &a.opts.sets),
+    }
+    .map_err(|e| e.to_string())?;
     let space = parse_space(dim, &a.fixes, &a.bounds)?;
     let out = a.out.clone().unwrap_or_else(|| {
         let ms: Vec<String> = masses.iter().map(|m| m.to_string()).collect();
@@ -425,6 +433,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         data_name: a.data.display().to_string(),
         out: out.clone(),
         validate: a.validate,
+        fresh_seeds: a.fresh_seeds,
     };
     let bar = progress_bar_n(a.budget as u64);
     let mut progress = |p: &calibrate::job::Progress| {
@@ -511,63 +520,117 @@ fn parse_space(
     Ok(space)
 }
 
-/// The closing lines of a calibration.
+/// The closing lines of a calibration: the result (the best point with fresh seeds), then
+/// what the search read there, the plausible region and the simulations' accounting.
 fn print_calibration(
     s: &calibrate::job::CalibrationSummary,
     obs: &[experiment::Observation],
     seeds: usize,
     out: &std::path::Path,
 ) {
-    let (p, o) = (&s.best_params, &s.best_objective);
+    let p = &s.best_params;
+    let f = &s.fresh;
     println!(
         "best of {} evaluations (reached at {}): s_ff={:.5e} s_fw={:.5e} s_fn={:.5e} c={:.3} m/s",
         s.evaluations, s.evaluations_to_best, p.s_ff, p.s_fw, p.s_fn, p.c
     );
+    let line = |o: &calibrate::objective::Objective| {
+        format!(
+            "J {:.3}: mean deviation θR {:.2} %, θA {:.2} %, {} wrong and {} undecided status, {} failed runs",
+            o.total,
+            o.mean_dev_receding_pct,
+            o.mean_dev_advancing_pct,
+            o.wrong_status,
+            o.undecided_status,
+            o.failed
+        )
+    };
     println!(
-        "  objective {:.3}: mean deviation θR {:.2} %, θA {:.2} %, {} wrong status, {} failed runs",
-        o.total, o.mean_dev_receding_pct, o.mean_dev_advancing_pct, o.wrong_status, o.failed
+        "  result with {} fresh seeds {:?}: {}",
+        f.seeds.len(),
+        f.seeds,
+        line(&f.objective)
     );
-    for o in &s.best_outcomes {
-        let e = obs
-            .iter()
-            .find(|e| e.mass_mg == o.mass_mg)
-            .expect("checked by the job");
+    let pm = |v: Option<f64>, e: Option<f64>| match (v, e) {
+        (Some(v), Some(e)) => format!("{v:.2} ± {e:.2}"),
+        (Some(v), None) => format!("{v:.2}"),
+        _ => "—".into(),
+    };
+    let experiment_at = |m: f64| {
+        obs.iter()
+            .find(|e| e.mass_mg == m)
+            .cloned()
+            .or_else(|| {
+                s.holdout_experiment
+                    .iter()
+                    .find(|e| e.mass_mg == m)
+                    .cloned()
+            })
+            .expect("checked by the job")
+    };
+    for (o, held) in f
+        .outcomes
+        .iter()
+        .map(|o| (o, false))
+        .chain(f.holdout_outcomes.iter().map(|o| (o, true)))
+    {
+        let e = experiment_at(o.mass_mg);
         println!(
-            "  {:>5} mg: θR {} (exp {:.2}), θA {} (exp {:.2}), {} (exp {})",
+            "  {:>5} mg{}: θR {} (exp {:.2}), θA {} (exp {:.2}), {} (exp {})",
             o.mass_mg,
-            o.receding_deg.map_or("—".into(), |v| format!("{v:.2}")),
+            if held { " held out" } else { "" },
+            pm(o.receding_deg, o.receding_err_deg),
             e.receding_deg,
-            o.advancing_deg.map_or("—".into(), |v| format!("{v:.2}")),
+            pm(o.advancing_deg, o.advancing_err_deg),
             e.advancing_deg,
             o.status.map_or("unstable".into(), |s| s.to_string()),
             e.status
         );
     }
-    if let Some(h) = &s.holdout_objective {
+    if let Some(h) = &f.holdout_objective {
         println!(
-            "  held out {:?} mg: θR {:.2} %, θA {:.2} %, {} wrong status, {} failed",
+            "  held out {:?} mg (experiment interpolated between masses): {}",
             s.holdout_masses_mg,
-            h.mean_dev_receding_pct,
-            h.mean_dev_advancing_pct,
-            h.wrong_status,
-            h.failed
+            line(h)
         );
     }
-    if let Some(sc) = &s.seed_scatter {
+    println!(
+        "  the search read at this point (seeds {:?}, biased low by the choice): {}",
+        s.jitter_seeds,
+        line(&s.best_objective)
+    );
+    if let Some(sc) = &f.scatter {
         println!(
-            "  seed scatter at the best point: θR sd {:.1}°, θA sd {:.1}° ({} seeds); an exact model would still read J ≈ {:.1} with one seed (θR {:.1} %, θA {:.1} %), {:.1} with {}",
+            "  seed scatter at the best point: θR sd {:.1}°, θA sd {:.1}° ({} fresh seeds); an exact model would still read J ≈ {:.1} with one seed, {:.1} with {}",
             sc.sd_receding_deg,
             sc.sd_advancing_deg,
             sc.seeds.len(),
             sc.floor_one_seed.objective,
-            sc.floor_one_seed.receding_pct,
-            sc.floor_one_seed.advancing_pct,
             sc.floor_all_seeds.objective,
             sc.seeds.len()
         );
     }
+    let h = &s.plausible;
+    let kept = h.points.iter().filter(|p| p.plausible).count();
+    let region = |k: usize| format!("{:.4e}–{:.4e}", h.region_lo[k], h.region_hi[k]);
+    println!(
+        "  plausible (implausibility < {} at every mass and angle, statuses right): {kept} of {} points{}; s_ff {}, s_fw {}, s_fn {}, c {:.2}–{:.2} m/s",
+        h.cutoff,
+        h.points.len(),
+        if h.none_plausible {
+            " (none: the range is the three least implausible)"
+        } else {
+            ""
+        },
+        region(0),
+        region(1),
+        region(2),
+        h.region_lo[3],
+        h.region_hi[3]
+    );
     let ran = s.simulations_run;
-    let requested = (s.evaluations * s.fitted_masses_mg.len() + s.holdout_masses_mg.len()) * seeds;
+    let requested = s.evaluations * s.fitted_masses_mg.len() * seeds
+        + (s.fitted_masses_mg.len() + s.holdout_masses_mg.len()) * f.seeds.len();
     println!(
         "{ran} simulations run, {} taken from the store ({} were stored before); {:.0} s; results in {}",
         requested.saturating_sub(ran),

@@ -22,6 +22,7 @@ fn tiny_job(name: &str) -> CalibrateJob {
         data_name: data.display().to_string(),
         out: tmp(name),
         validate: false,
+        fresh_seeds: 2,
     }
 }
 
@@ -35,8 +36,19 @@ fn the_job_writes_its_summary_and_resumes_from_its_store() {
     assert_eq!((s.evaluations, s.fitted_masses_mg.clone()), (2, vec![10.0]));
     assert_eq!(s.holdout_outcomes.len(), 1);
     assert_eq!(
-        s.simulations_run, 3,
-        "two evaluations of 10 mg and the held-out 30 mg"
+        s.simulations_run, 6,
+        "two evaluations of 10 mg, then 10 mg and the held-out 30 mg with two fresh seeds"
+    );
+    // the result is the best point re-simulated with seeds the search never used
+    let base_seed = job.base.scene.seed;
+    assert_eq!(s.fresh.seeds, vec![base_seed + 1000, base_seed + 1001]);
+    assert!(s.fresh.seeds.iter().all(|f| !s.jitter_seeds.contains(f)));
+    assert_eq!(s.fresh.outcomes.len(), 1);
+    assert_eq!(s.fresh.holdout_outcomes, s.holdout_outcomes);
+    assert_eq!(
+        s.plausible.points.len(),
+        2,
+        "both evaluated points are assessed"
     );
     // the summary on disk is the returned one, read by the same type
     let back = CalibrationSummary::read(&job.out.join("summary.json")).unwrap();
@@ -65,6 +77,21 @@ fn the_job_rejects_what_it_cannot_fit_before_simulating() {
     let mut job = tiny_job("job-bad");
     job.holdout = job.masses.clone();
     assert!(job.fitted().unwrap_err().contains("nothing left to fit"));
+    let mut job = tiny_job("job-bad");
+    job.holdout = vec![9.0];
+    assert!(
+        job.fitted()
+            .unwrap_err()
+            .contains("outside the masses with data")
+    );
+    job.holdout = vec![12.5];
+    assert_eq!(
+        job.fitted().unwrap(),
+        vec![10.0, 30.0],
+        "12.5 mg interpolates"
+    );
+    job.fresh_seeds = 0;
+    assert!(job.fitted().unwrap_err().contains("--fresh-seeds"));
     let mut job = tiny_job("job-bad");
     job.budget = 0;
     assert!(job.fitted().unwrap_err().contains("--budget"));

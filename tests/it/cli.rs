@@ -26,6 +26,8 @@ fn tiny_calibration<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
         "10,30",
         "--set",
         "run.t_end=0.005",
+        "--fresh-seeds",
+        "1",
         "--out",
         out,
     ];
@@ -368,7 +370,8 @@ fn calibrate_rejects_bad_input_with_exit_code_2_and_writes_nothing() {
 fn a_tiny_calibration_runs_and_resumes_from_its_store() {
     let out = tmp("cal-ok");
     let args = tiny_calibration(out.to_str().unwrap(), &["--budget", "2"]);
-    calibrate_expecting(&args, 4, 0);
+    // two evaluations of two masses, and both masses with one fresh seed
+    calibrate_expecting(&args, 6, 0);
     for f in ["best.toml", "evaluations.csv", "summary.json"] {
         assert!(out.join(f).exists(), "{f}");
     }
@@ -391,7 +394,7 @@ fn a_tiny_calibration_runs_and_resumes_from_its_store() {
     ]);
     assert_eq!(code, 0, "{err}");
     // the same command again simulates nothing
-    calibrate_expecting(&args, 0, 4);
+    calibrate_expecting(&args, 0, 6);
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -403,7 +406,7 @@ fn the_surrogate_method_runs_past_its_design_and_resumes_from_the_store() {
         out.to_str().unwrap(),
         &["--method", "kriging", "--budget", "6"],
     );
-    calibrate_expecting(&args, 12, 0);
+    calibrate_expecting(&args, 14, 0);
     let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
     let params: Vec<String> = csv
         .lines()
@@ -420,7 +423,7 @@ fn the_surrogate_method_runs_past_its_design_and_resumes_from_the_store() {
         "the proposal repeats an evaluated point: {params:?}"
     );
     // the seeded proposal is the same again, so every simulation comes from the store
-    calibrate_expecting(&args, 0, 12);
+    calibrate_expecting(&args, 0, 14);
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -429,11 +432,12 @@ fn several_seeds_simulate_each_mass_once_per_seed() {
     let out = tmp("cal-seeds");
     let o = out.to_str().unwrap();
     let args = tiny_calibration(o, &["--budget", "1", "--seeds", "2"]);
-    calibrate_expecting(&args, 4, 0);
+    calibrate_expecting(&args, 6, 0);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["jitter_seeds"], serde_json::json!([1, 2]));
-    // the scatter is read from the two seeds' stored runs (no simulation of its own: 4 above)
+    // the scatter is read from the two seeds' stored runs (no simulation of its own: 4 of
+    // the 6 above are the search's, 2 the fresh seed's)
     let sc = &s["seed_scatter"];
     let r = sc["per_mass"][0]["receding_deg"].as_array().unwrap();
     assert_eq!(r.len(), 2);
@@ -452,7 +456,7 @@ fn several_seeds_simulate_each_mass_once_per_seed() {
         &sc["floor_all_seeds"]["objective"],
     );
     assert!((one.as_f64().unwrap() / all.as_f64().unwrap() - 2f64.sqrt()).abs() < 1e-9);
-    calibrate_expecting(&args, 0, 4);
+    calibrate_expecting(&args, 0, 6);
     let (code, _, err) = dropcal(&["calibrate", "--dim", "2", "--seeds", "0", "--out", o]);
     assert_eq!(code, 2);
     assert!(err.contains("--seeds"), "{err}");
