@@ -111,8 +111,9 @@ struct CalibrateArgs {
     /// replicate seeds), nelder-mead or pso
     #[arg(long, default_value = "kriging")]
     method: String,
-    /// maximum number of evaluations (each simulates every fitted mass with every seed)
-    #[arg(long, default_value_t = 24)]
+    /// maximum number of evaluations (each simulates every fitted mass with every seed; a 3D
+    /// evaluation of five masses takes about 100 s here, so the default run ends in < 20 min)
+    #[arg(long, default_value_t = 8)]
     budget: usize,
     /// seed of the particle swarm and of the surrogate's candidate points
     #[arg(long, default_value_t = 1)]
@@ -583,7 +584,11 @@ fn print_calibration(
             e.receding_deg,
             pm(o.advancing_deg, o.advancing_err_deg),
             e.advancing_deg,
-            o.status.map_or("unstable".into(), |s| s.to_string()),
+            match (o.stable, o.status) {
+                (false, _) => "unstable".into(),
+                (true, None) => "no status".into(),
+                (true, Some(s)) => s.to_string(),
+            },
             e.status
         );
     }

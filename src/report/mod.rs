@@ -29,6 +29,33 @@ pub struct Results {
     pub objective: Vec<(usize, f64)>,
     /// the table of `dropcal validate` of the best parameters (`DIR/validation/validation.md`)
     pub validation_md: Option<String>,
+    /// the experiment at held-out masses between measured ones (interpolated)
+    pub holdout_experiment: Vec<Observation>,
+    /// a calibration's evaluated points and its plausible region
+    pub plausible: Option<Plausible>,
+    /// the fresh seeds of a calibration's result, and what the search read at its best point
+    pub fresh_seeds: Vec<u64>,
+    pub search_best: Vec<SimOutcome>,
+}
+
+/// What the report draws of a calibration's plausible region (`summary.json`'s `plausible`).
+#[derive(Clone, Debug, Default, serde::Deserialize)]
+pub struct Plausible {
+    pub cutoff: f64,
+    pub sigma_exp_deg: f64,
+    pub model_fraction: f64,
+    pub points: Vec<PlausiblePoint>,
+    pub region_lo: [f64; 4],
+    pub region_hi: [f64; 4],
+    pub none_plausible: bool,
+}
+
+/// One evaluated point as the report draws it.
+#[derive(Clone, Debug, Default, serde::Deserialize)]
+pub struct PlausiblePoint {
+    pub params: [f64; 4],
+    pub implausibility: Option<f64>,
+    pub plausible: bool,
 }
 
 pub use crate::results::{BEST_DIR, VALIDATION_DIR, detail_file};
@@ -81,8 +108,36 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
                 )
             })
         };
-        let fitted = parse("best_outcomes")?;
-        let held_out = parse("holdout_outcomes")?;
+        // the result is the best point with fresh seeds, where the calibration made one
+        let search_best = parse("best_outcomes")?;
+        let fresh = v.get("fresh");
+        let (fitted, held_out, fresh_seeds) = match fresh {
+            Some(f) => {
+                let field = |k: &str| {
+                    serde_json::from_value::<Vec<SimOutcome>>(f.get(k).cloned().unwrap_or_default())
+                        .map_err(|e| format!("{}: `fresh.{k}`: {e}", path.display()))
+                };
+                (
+                    field("outcomes")?,
+                    field("holdout_outcomes")?,
+                    serde_json::from_value(f.get("seeds").cloned().unwrap_or_default())
+                        .unwrap_or_default(),
+                )
+            }
+            None => (search_best.clone(), parse("holdout_outcomes")?, Vec::new()),
+        };
+        let holdout_experiment: Vec<Observation> = match v.get("holdout_experiment") {
+            Some(h) => serde_json::from_value(h.clone())
+                .map_err(|e| format!("{}: `holdout_experiment`: {e}", path.display()))?,
+            None => Vec::new(),
+        };
+        let plausible: Option<Plausible> = match v.get("plausible") {
+            Some(p) => Some(
+                serde_json::from_value(p.clone())
+                    .map_err(|e| format!("{}: `plausible`: {e}", path.display()))?,
+            ),
+            None => None,
+        };
         let mut details = Vec::new();
         for o in fitted.iter().chain(&held_out) {
             if let Some(d) = read_detail(&dir.join(BEST_DIR).join(detail_file(o.mass_mg)))? {
@@ -100,6 +155,14 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             details,
             objective,
             validation_md,
+            holdout_experiment,
+            plausible,
+            fresh_seeds,
+            search_best: if fresh.is_some() {
+                search_best
+            } else {
+                Vec::new()
+            },
         })
     } else if v.get("n_fluid").is_some() {
         let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
@@ -128,6 +191,7 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             details,
             objective: Vec::new(),
             validation_md: None,
+            ..Default::default()
         })
     } else {
         Err(format!(
@@ -175,7 +239,30 @@ pub fn write_report(
     thesis: &[ThesisRow],
 ) -> Result<String, String> {
     let io = |e: std::io::Error| format!("{}: {e}", out.display());
-    let mut md = write_tables(out, res.dim, &res.fitted, &res.held_out, obs, thesis).map_err(io)?;
+    // the held-out masses between measured ones are compared with the interpolated experiment
+    let mut all_obs = obs.to_vec();
+    for h in &res.holdout_experiment {
+        if !all_obs.iter().any(|o| o.mass_mg == h.mass_mg) {
+            all_obs.push(h.clone());
+        }
+    }
+    let obs = &all_obs[..];
+    let mut md = String::new();
+    if !res.fresh_seeds.is_empty() {
+        md += &format!(
+            "The result: the best point of the search re-simulated with fresh jitter seeds {:?}, never used in the search; angles are the seed means, ± the seeds' standard error combined with the ruler's.
+
+",
+            res.fresh_seeds
+        );
+    }
+    md = write_tables(out, res.dim, &res.fitted, &res.held_out, obs, thesis, &md).map_err(io)?;
+    if !res.search_best.is_empty() {
+        md += &search_table(&res.search_best, &res.fitted);
+    }
+    if let Some(p) = &res.plausible {
+        md += &plausible_section(out, res.dim, p)?;
+    }
     md += &write_figures(out, res, obs)?;
     if let Some(v) = &res.validation_md {
         // the validation's own title becomes a section of this report
@@ -194,11 +281,13 @@ fn write_tables(
     held_out: &[SimOutcome],
     obs: &[Observation],
     thesis: &[ThesisRow],
+    preface: &str,
 ) -> std::io::Result<String> {
     std::fs::create_dir_all(out)?;
     let mut md = format!(
         "# dropcal report, {dim}D\n\nAngles as D°MM′ (decimal degrees in the CSV files); deviation = |num − exp| / exp; \
-         the thesis's deviations recomputed from its printed angles.\n\n## Fitted masses\n\n"
+         the thesis's deviations recomputed from its printed angles. Held-out masses between measured ones are compared \
+         with the experiment interpolated linearly between them.\n\n{preface}## Fitted masses\n\n"
     );
     let sections: [(&str, &[SimOutcome]); 2] = [("", fitted), ("holdout_", held_out)];
     for (prefix, rows) in sections {
@@ -395,6 +484,86 @@ fn write_figures(out: &Path, res: &Results, obs: &[Observation]) -> Result<Strin
         md +=
             "\n## Objective against evaluation\n\n![objective against evaluation](objective.png)\n";
     }
+    Ok(md)
+}
+
+/// What the search read at its best point beside the fresh seeds' result: the difference is
+/// the winner's curse plus the seeds' scatter.
+fn search_table(search: &[SimOutcome], fresh: &[SimOutcome]) -> String {
+    let f = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.1}"));
+    let mut md = "\n## The search's reading of the best point\n\nThe angles the search chose the point on (its own seeds), beside the fresh seeds' result above.\n\n| mass (mg) | θR search (°) | θR fresh (°) | θA search (°) | θA fresh (°) | status search | status fresh |\n|---|---|---|---|---|---|---|\n".to_string();
+    for s in search {
+        let r = fresh.iter().find(|o| o.mass_mg == s.mass_mg);
+        let st = |o: Option<&SimOutcome>| {
+            o.and_then(|o| o.status)
+                .map_or("—".into(), |s| s.to_string())
+        };
+        md += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            s.mass_mg,
+            f(s.receding_deg),
+            f(r.and_then(|o| o.receding_deg)),
+            f(s.advancing_deg),
+            f(r.and_then(|o| o.advancing_deg)),
+            st(Some(s)),
+            st(r)
+        );
+    }
+    md
+}
+
+/// The plausible region: its table, the pairwise scatter of the evaluated points, and
+/// `plausible.csv` (every point with its implausibility) for the figure's data.
+fn plausible_section(out: &Path, dim: usize, p: &Plausible) -> Result<String, String> {
+    let names = ["s_ff", "s_fw", "s_fn", "c (m/s)"];
+    let kept = p.points.iter().filter(|x| x.plausible).count();
+    let mut md = format!(
+        "\n## Plausible region\n\nA point is plausible when at every fitted mass both angles have implausibility |θ̄ − θ_exp| / √(σ²_exp + σ²_model + σ²_sim/n) < {} (σ_exp = {}°, σ_model = {} % of θ_exp, σ_sim the seeds' scatter), every status is right and no run blew up: {kept} of {} evaluated points{}.\n\n| parameter | low | high |\n|---|---|---|\n",
+        p.cutoff,
+        p.sigma_exp_deg,
+        100.0 * p.model_fraction,
+        p.points.len(),
+        if p.none_plausible {
+            "; none is, so the range below is that of the three least implausible"
+        } else {
+            ""
+        }
+    );
+    for (k, n) in names.iter().enumerate() {
+        md += &format!(
+            "| {n} | {:.4e} | {:.4e} |\n",
+            p.region_lo[k], p.region_hi[k]
+        );
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["s_ff", "s_fw", "s_fn", "c", "implausibility", "plausible"])
+        .expect("in-memory");
+    for x in &p.points {
+        let mut r: Vec<String> = x.params.iter().map(|v| format!("{v:.6e}")).collect();
+        r.push(
+            x.implausibility
+                .map_or(String::new(), |i| format!("{i:.3}")),
+        );
+        r.push(x.plausible.to_string());
+        w.write_record(&r).expect("in-memory");
+    }
+    write_atomic(
+        &out.join("plausible.csv"),
+        &w.into_inner().expect("in-memory"),
+    )
+    .map_err(|e| format!("{}: {e}", out.display()))?;
+    let points: Vec<([f64; 4], Option<f64>, bool)> = p
+        .points
+        .iter()
+        .map(|x| (x.params, x.implausibility, x.plausible))
+        .collect();
+    plot::plausible_pairs(
+        &out.join("plausible"),
+        &format!("Evaluated points by implausibility, {dim}D"),
+        &points,
+        p.cutoff,
+    )?;
+    md += "\n![evaluated points, pairwise, coloured by implausibility](plausible.png)\n";
     Ok(md)
 }
 

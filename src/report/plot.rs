@@ -148,8 +148,9 @@ fn save<F: Figure>(stem: &Path, fig: &F) -> Result<(), String> {
     let svg_tmp = dir.join(format!(".{name}.tmp.svg"));
     fig.draw(BitMapBackend::new(&png_tmp, fig.size()).into_drawing_area())?;
     fig.draw(SVGBackend::new(&svg_tmp, fig.size()).into_drawing_area())?;
-    std::fs::rename(&png_tmp, stem.with_extension("png")).map_err(io)?;
-    std::fs::rename(&svg_tmp, stem.with_extension("svg")).map_err(io)?;
+    // appended, not `with_extension`: a stem such as `side_m12.5` keeps its `.5`
+    std::fs::rename(&png_tmp, dir.join(format!("{name}.png"))).map_err(io)?;
+    std::fs::rename(&svg_tmp, dir.join(format!("{name}.svg"))).map_err(io)?;
     Ok(())
 }
 
@@ -779,4 +780,106 @@ pub fn error_vs_time(
     points: &[(String, f64, f64, bool)],
 ) -> Result<(), String> {
     save(stem, &ErrorVsTime { title, points })
+}
+
+/// The evaluated points of a calibration, pairwise (six panels of s_ff, s_fw, s_fn on log axes
+/// and c), coloured by implausibility: plausible points filled, the others open and paler with
+/// it, failed runs as crosses.
+struct PlausiblePairs<'a> {
+    title: &'a str,
+    points: &'a [([f64; 4], Option<f64>, bool)],
+    cutoff: f64,
+}
+
+impl Figure for PlausiblePairs<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 800)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(self.title, ("sans-serif", 22)).map_err(err)?;
+        let names = ["s_ff", "s_fw", "s_fn", "c (m/s)"];
+        // log10 of the strengths, c as it is
+        let coord = |p: &[f64; 4], k: usize| if k < 3 { p[k].log10() } else { p[k] };
+        let range = |k: usize| {
+            let (lo, hi) = self
+                .points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+                    (a.0.min(coord(&p.0, k)), a.1.max(coord(&p.0, k)))
+                });
+            let pad = ((hi - lo) * 0.08).max(1e-3);
+            (lo - pad)..(hi + pad)
+        };
+        let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+        let panels = root.split_evenly((2, 3));
+        for (panel, &(a, b)) in panels.iter().zip(&pairs) {
+            let mut chart = ChartBuilder::on(panel)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(range(a), range(b))
+                .map_err(err)?;
+            let label = |k: usize| {
+                if k < 3 {
+                    format!("log10 {}", names[k])
+                } else {
+                    names[k].to_string()
+                }
+            };
+            chart
+                .configure_mesh()
+                .x_desc(label(a))
+                .y_desc(label(b))
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(err)?;
+            for (p, imp, plausible) in self.points {
+                let xy = (coord(p, a), coord(p, b));
+                match imp {
+                    None => {
+                        chart
+                            .draw_series(std::iter::once(Cross::new(xy, 5, BLACK.stroke_width(2))))
+                            .map_err(err)?;
+                    }
+                    Some(i) => {
+                        // paler with the implausibility, up to three cut-offs
+                        let t = (i / (3.0 * self.cutoff)).clamp(0.0, 1.0);
+                        let c = RECEDING.mix(1.0 - 0.8 * t);
+                        let style = if *plausible {
+                            ADVANCING.filled()
+                        } else {
+                            c.stroke_width(2)
+                        };
+                        chart
+                            .draw_series(std::iter::once(Circle::new(xy, 5, style)))
+                            .map_err(err)?;
+                    }
+                }
+            }
+        }
+        root.present().map_err(err)
+    }
+}
+
+/// The plausible-region figure (points as `(params, implausibility, plausible)`), as
+/// `<stem>.png` and `<stem>.svg`.
+pub fn plausible_pairs(
+    stem: &Path,
+    title: &str,
+    points: &[([f64; 4], Option<f64>, bool)],
+    cutoff: f64,
+) -> Result<(), String> {
+    save(
+        stem,
+        &PlausiblePairs {
+            title,
+            points,
+            cutoff,
+        },
+    )
 }
