@@ -3,8 +3,10 @@
 //! θR and θA compared with a committed baseline. A deviation that worsened by more than a
 //! tolerance (percentage points), a status that flipped, or a run that became unstable is a
 //! regression; an improvement is reported, never a failure. Whether a change is beyond the
-//! measurement noise is judged separately: the angle change Δθ against the combined ± of both
-//! runs, two-sided normal p-value (statrs).
+//! noise is judged from the angle change Δθ against the combined ± of both runs (two-sided
+//! normal p-value, statrs). A case with replicate `seeds` is run once per seed and compared by
+//! its seed means, whose ± includes the seeds' standard error; there a deviation worse by more
+//! than the tolerance but within the seeds' noise (p ≥ 0.05) is reported, not failed.
 
 use crate::calibrate::objective::deviation_pct;
 use crate::calibrate::simulate_config;
@@ -33,6 +35,9 @@ pub struct CaseDef {
     /// `section.key=value` overrides on top of it
     #[serde(default)]
     pub set: Vec<String>,
+    /// replicate jitter seeds (none: the configuration's own seed, one run per mass)
+    #[serde(default)]
+    pub seeds: Vec<u64>,
     #[serde(default)]
     pub description: String,
 }
@@ -92,6 +97,11 @@ pub struct MassResult {
     pub expected_status: Option<Status>,
     pub instability: Option<String>,
     pub wall_time_s: f64,
+    /// with replicate seeds: every seed's angles (the fields above are their means)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seed_receding_deg: Vec<Option<f64>>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seed_advancing_deg: Vec<Option<f64>>,
 }
 
 /// A case's results.
@@ -177,24 +187,50 @@ pub fn mass_results(outcomes: &[SimOutcome], obs: &[Observation]) -> Vec<MassRes
                 expected_status: e.map(|e| e.status),
                 instability: o.instability.clone(),
                 wall_time_s: o.wall_time_s,
+                seed_receding_deg: Vec::new(),
+                seed_advancing_deg: Vec::new(),
             }
         })
         .collect()
 }
 
-/// Run a case: every mass in parallel.
+/// Run a case: every mass (and seed) in parallel; with replicate seeds each mass is their
+/// average ([`crate::calibrate::average_seeds`]).
 pub fn run_case(def: &CaseDef, cfg: &Config, obs: &[Observation]) -> CaseResult {
     let started = std::time::Instant::now();
-    let outcomes: Vec<SimOutcome> = def
+    let seeds: Vec<Option<u64>> = if def.seeds.is_empty() {
+        vec![None]
+    } else {
+        def.seeds.iter().copied().map(Some).collect()
+    };
+    let jobs: Vec<(f64, Option<u64>)> = def
         .masses
+        .iter()
+        .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
+        .collect();
+    let runs: Vec<SimOutcome> = jobs
         .par_iter()
-        .map(|&m| {
+        .map(|&(m, seed)| {
             let mut c = cfg.clone();
             c.scene.mass_mg = m;
+            if let Some(s) = seed {
+                c.scene.seed = s;
+            }
             simulate_config(&c).0
         })
         .collect();
-    let masses = mass_results(&outcomes, obs);
+    let per_mass: Vec<&[SimOutcome]> = runs.chunks(seeds.len()).collect();
+    let outcomes: Vec<SimOutcome> = per_mass
+        .iter()
+        .map(|each| crate::calibrate::average_seeds(each))
+        .collect();
+    let mut masses = mass_results(&outcomes, obs);
+    if seeds.len() > 1 {
+        for (m, each) in masses.iter_mut().zip(&per_mass) {
+            m.seed_receding_deg = each.iter().map(|o| o.receding_deg).collect();
+            m.seed_advancing_deg = each.iter().map(|o| o.advancing_deg).collect();
+        }
+    }
     CaseResult {
         name: def.name.clone(),
         dim: def.dim,
@@ -215,6 +251,8 @@ pub enum Verdict {
     Better,
     /// worse, but within the tolerance
     WorseWithinTolerance,
+    /// worse beyond the tolerance, but within the replicate seeds' noise (p ≥ 0.05)
+    WorseWithinNoise,
     Worse,
     StatusFlipped,
     BecameUnstable,
@@ -237,6 +275,7 @@ impl std::fmt::Display for Verdict {
             Verdict::Same => "same",
             Verdict::Better => "better",
             Verdict::WorseWithinTolerance => "worse, within tolerance",
+            Verdict::WorseWithinNoise => "worse, within the seeds' noise",
             Verdict::Worse => "WORSE",
             Verdict::StatusFlipped => "STATUS FLIPPED",
             Verdict::BecameUnstable => "BECAME UNSTABLE",
@@ -354,13 +393,18 @@ pub fn compare(base: Option<&CaseResult>, now: &CaseResult, tolerance_pp: f64) -
                 (Some(ab), Some(an), Some(eb), Some(en)) => noise_p(an - ab, eb, en),
                 _ => None,
             };
+            // replicate seeds on both sides: their ± carries the seeds' scatter, so a change
+            // is judged against it
+            let replicated = b.seed_receding_deg.len() > 1 && m.seed_receding_deg.len() > 1;
             let verdict = match (db, dn) {
                 (Some(_), None) => Verdict::BecameUnstable,
                 (None, Some(_)) => Verdict::Better,
                 (None, None) => Verdict::Same,
                 _ => {
                     let c = change.expect("both present");
-                    if c > tolerance_pp {
+                    if c > tolerance_pp && replicated && p.is_some_and(|p| p >= 0.05) {
+                        Verdict::WorseWithinNoise
+                    } else if c > tolerance_pp {
                         Verdict::Worse
                     } else if c > 0.0 {
                         Verdict::WorseWithinTolerance
@@ -713,6 +757,8 @@ mod tests {
                 expected_status: Some(Status::Retent),
                 instability: None,
                 wall_time_s: 1.0,
+                seed_receding_deg: Vec::new(),
+                seed_advancing_deg: Vec::new(),
             }],
             mean_dev_receding_pct: Some(dr),
             mean_dev_advancing_pct: Some(da),
@@ -754,6 +800,31 @@ mod tests {
         assert_eq!(r, [BecameUnstable, BecameUnstable, BecameUnstable]);
         assert!(r.iter().all(|x| x.fails()));
         assert!(!Better.fails() && !WorseWithinTolerance.fails());
+    }
+
+    #[test]
+    fn with_replicate_seeds_a_change_within_their_noise_does_not_fail() {
+        let seeded = |dr: f64, r: f64| {
+            let mut c = case(dr, 5.0, Status::Retent, true);
+            let m = &mut c.masses[0];
+            m.receding_deg = Some(r);
+            m.seed_receding_deg = vec![Some(r - 3.0), Some(r + 3.0)];
+            m.seed_advancing_deg = vec![Some(77.0), Some(83.0)];
+            c
+        };
+        let base = seeded(5.0, 60.0);
+        let verdict = |now: &CaseResult| compare(Some(&base), now, 2.0)[1].verdict;
+        // 3 pp worse, the angle 1° off against ± 2° on each side: noise
+        assert_eq!(verdict(&seeded(8.0, 61.0)), Verdict::WorseWithinNoise);
+        assert!(!Verdict::WorseWithinNoise.fails());
+        // 10° off: beyond the noise
+        assert_eq!(verdict(&seeded(20.0, 70.0)), Verdict::Worse);
+        // without replicates the tolerance alone decides
+        let one = case(8.0, 5.0, Status::Retent, true);
+        assert_eq!(
+            compare(Some(&case(5.0, 5.0, Status::Retent, true)), &one, 2.0)[1].verdict,
+            Verdict::Worse
+        );
     }
 
     #[test]

@@ -387,6 +387,7 @@ pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
             .as_ref()
             .map(|a| a.profile_m.clone())
             .unwrap_or_default(),
+        status_fit: res.summary.status_detail.clone(),
     }
 }
 

@@ -33,7 +33,7 @@ impl std::fmt::Display for Status {
 }
 
 /// The classification and the numbers behind it.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct StatusResult {
     pub status: Status,
     /// downward speed of the centre of mass over the window (mm/s)

@@ -445,6 +445,17 @@ fn write_figures(out: &Path, res: &Results, obs: &[Observation]) -> Result<Strin
             write_atomic(&out.join(format!("{stem}.csv")), &angles_csv(d))
                 .map_err(|e| format!("{}: {e}", out.display()))?;
             md += &format!("\n![angles against time, {m} mg]({stem}.png)\n");
+            if let Some(f) = &d.status_fit {
+                md += &format!(
+                    "\nStatus {}: centre-of-mass speed {:.2} mm/s down, 95 % interval [{:.2}, {:.2}] mm/s, fitted over {:.3}–{:.3} s.\n",
+                    f.status,
+                    f.speed_mm_s,
+                    f.speed_ci95_mm_s[0],
+                    f.speed_ci95_mm_s[1],
+                    f.window_s[0],
+                    f.window_s[1]
+                );
+            }
         }
         md += "\n## Side views at the end time\n\nThe particles of the measured section (in 3D the mid-plane slab), the wall (grey) and the tangents fitted at the contact points of the end state (the reported angles are time means, so they differ from these by up to their ±).\n";
         for d in &details {
@@ -563,7 +574,7 @@ fn plausible_section(out: &Path, dim: usize, p: &Plausible) -> Result<String, St
         &points,
         p.cutoff,
     )?;
-    md += "\n![evaluated points, pairwise, coloured by implausibility](plausible.png)\n";
+    md += "\nEvery evaluated point, pairwise: plausible points filled red, the others open blue and paler the more implausible (up to three cut-offs), crosses where a run blew up.\n\n![evaluated points, pairwise, coloured by implausibility](plausible.png)\n";
     Ok(md)
 }
 

@@ -812,7 +812,8 @@ impl Figure for PlausiblePairs<'_> {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
                     (a.0.min(coord(&p.0, k)), a.1.max(coord(&p.0, k)))
                 });
-            let pad = ((hi - lo) * 0.08).max(1e-3);
+            // a parameter held fixed still gets an axis around its value
+            let pad = ((hi - lo) * 0.08).max(0.05 * hi.abs()).max(1e-3);
             (lo - pad)..(hi + pad)
         };
         let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];

@@ -158,7 +158,7 @@ pub fn status_table(outcomes: &[SimOutcome], obs: &[Observation], thesis: &[Thes
         };
         let ours = o.status.map(|s| s.to_string()).unwrap_or_else(|| {
             if o.stable {
-                "undecided".into()
+                "no status".into()
             } else {
                 "unstable".into()
             }

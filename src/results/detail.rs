@@ -47,6 +47,10 @@ pub struct Detail {
     /// the lower to the upper contact point (x, up) (m); empty for the circle reader
     #[serde(default)]
     pub profile: Vec<[f64; 2]>,
+    /// the retent/moving fit behind the status (speed, its 95 % interval, the window), so a
+    /// reader can audit a status near the threshold
+    #[serde(default)]
+    pub status_fit: Option<crate::status::StatusResult>,
 }
 
 impl Detail {
