@@ -385,30 +385,21 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
 }
 
 /// The search method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
+    /// argmin's Nelder–Mead from the start simplex
+    #[value(alias = "nm")]
     NelderMead,
+    /// argmin's particle swarm
+    #[value(name = "pso", alias = "particle-swarm")]
     ParticleSwarm,
     /// Kriging surrogate with expected improvement ([`surrogate`])
+    #[value(alias = "ego")]
     Kriging,
     /// history matching in waves with replicate seeds ([`history`])
+    #[value(alias = "history-matching")]
     History,
-}
-
-impl std::str::FromStr for Method {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "nelder-mead" | "nm" => Ok(Method::NelderMead),
-            "pso" | "particle-swarm" => Ok(Method::ParticleSwarm),
-            "kriging" | "ego" => Ok(Method::Kriging),
-            "history" | "history-matching" => Ok(Method::History),
-            _ => Err(format!(
-                "unknown method `{s}`: use history, kriging, nelder-mead or pso"
-            )),
-        }
-    }
 }
 
 /// One evaluation: a parameter set, every mass's outcome, the objective.
@@ -951,7 +942,10 @@ mod tests {
                 .unwrap_err()
                 .contains("fixed")
         );
-        assert!("simplex".parse::<Method>().is_err());
+        use clap::ValueEnum;
+        assert!(Method::from_str("simplex", false).is_err());
+        assert_eq!(Method::from_str("nm", false), Ok(Method::NelderMead));
+        assert_eq!(Method::from_str("pso", false), Ok(Method::ParticleSwarm));
     }
 
     #[test]

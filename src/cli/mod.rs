@@ -107,10 +107,9 @@ struct CalibrateArgs {
     /// masses to leave out of the fit and report separately (comma-separated)
     #[arg(long)]
     holdout: Option<String>,
-    /// kriging (surrogate with expected improvement), history (history matching in waves with
-    /// replicate seeds), nelder-mead or pso
-    #[arg(long, default_value = "kriging")]
-    method: String,
+    /// the search
+    #[arg(long, value_enum, default_value_t = calibrate::Method::Kriging)]
+    method: calibrate::Method,
     /// maximum number of evaluations (each simulates every fitted mass with every seed; a 3D
     /// evaluation of five masses takes about 100 s here, so the default run ends in < 20 min)
     #[arg(long, default_value_t = 8)]
@@ -408,7 +407,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         Some(h) => parse_masses(h, "--holdout")?,
         None => Vec::new(),
     };
-    let method: calibrate::Method = a.method.parse()?;
+    let method = a.method;
     let pool = thread_pool(a.opts.threads)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
     let base = match a.opts.config.as_deref() {

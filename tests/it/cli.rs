@@ -309,7 +309,7 @@ fn calibrate_rejects_bad_input_with_exit_code_2_and_writes_nothing() {
         ),
         (
             &["calibrate", "--dim", "2", "--method", "simplex", "--out", o],
-            "unknown method",
+            "invalid value 'simplex' for '--method",
         ),
         (
             &["calibrate", "--dim", "2", "--budget", "0", "--out", o],
