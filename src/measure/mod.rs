@@ -143,6 +143,31 @@ pub trait AngleReader {
             frames.iter().map(|f| self.read_frame(f)).collect();
         window_mean(&readings)
     }
+
+    /// One frame of a run's time series, where the reader may start from the previous
+    /// frame's fit (`warm`) and read less than for a reported angle. By default
+    /// [`AngleReader::read_frame`].
+    fn read_series_frame<const D: usize>(
+        &self,
+        pts: &[[f64; D]],
+        warm: &mut Option<drop_shape::Warm>,
+    ) -> Result<Angles, MeasureError> {
+        let _ = warm;
+        self.read_frame(pts)
+    }
+
+    /// A window of a run's frames, started from the time series' last fit (left as it was)
+    /// and with `bootstrap` replicates where the reader has them. By default
+    /// [`AngleReader::read_window`].
+    fn read_series_window<const D: usize>(
+        &self,
+        frames: &[&[[f64; D]]],
+        bootstrap: usize,
+        warm: &Option<drop_shape::Warm>,
+    ) -> Result<Angles, MeasureError> {
+        let _ = (bootstrap, warm);
+        self.read_window(frames)
+    }
 }
 
 impl AngleReader for CircleWindows {
@@ -159,6 +184,50 @@ impl AngleReader for DropShape {
     fn read_window<const D: usize>(&self, frames: &[&[[f64; D]]]) -> Result<Angles, MeasureError> {
         self.read(frames)
     }
+
+    /// The 3D mid-plane alone, from the last frame's fit: cheaper and noisier than a window.
+    fn read_series_frame<const D: usize>(
+        &self,
+        pts: &[[f64; D]],
+        warm: &mut Option<drop_shape::Warm>,
+    ) -> Result<Angles, MeasureError> {
+        DropShape {
+            planes: 0,
+            ..self.clone()
+        }
+        .read_warm(&[pts], warm)
+    }
+
+    fn read_series_window<const D: usize>(
+        &self,
+        frames: &[&[[f64; D]]],
+        bootstrap: usize,
+        warm: &Option<drop_shape::Warm>,
+    ) -> Result<Angles, MeasureError> {
+        let mut warm = warm.clone();
+        DropShape {
+            bootstrap,
+            ..self.clone()
+        }
+        .read_warm(frames, &mut warm)
+    }
+}
+
+/// Evaluates `$body` with `$r` bound to the reader `$opts` configures: the one dispatch on
+/// [`Method`], so a new reader is one type implementing [`AngleReader`] and one arm here.
+macro_rules! with_reader {
+    ($opts:expr, $r:ident => $body:expr) => {
+        match $opts.method {
+            Method::DropShape => {
+                let $r = $opts.drop_shape();
+                $body
+            }
+            Method::Circle => {
+                let $r = $opts.circle();
+                $body
+            }
+        }
+    };
 }
 
 impl MeasureOptions {
@@ -197,16 +266,8 @@ impl Session {
     /// Both angles of the next frame (the drop-shape reader on the 3D mid-plane alone: a time
     /// series' reading, cheaper and noisier than the window's).
     pub fn read_frame<const D: usize>(&mut self, pts: &[[f64; D]]) -> Result<Angles, MeasureError> {
-        match self.opts.method {
-            Method::DropShape => {
-                let reader = DropShape {
-                    planes: 0,
-                    ..self.opts.drop_shape()
-                };
-                reader.read_warm(&[pts], &mut self.warm)
-            }
-            Method::Circle => self.opts.circle().read_frame(pts),
-        }
+        let warm = &mut self.warm;
+        with_reader!(self.opts, r => r.read_series_frame(pts, warm))
     }
 
     /// Both angles of an averaging window's frames, with `bootstrap` replicates for the
@@ -216,17 +277,8 @@ impl Session {
         frames: &[&[[f64; D]]],
         bootstrap: usize,
     ) -> Result<Angles, MeasureError> {
-        match self.opts.method {
-            Method::DropShape => {
-                let mut warm = self.warm.clone();
-                let reader = DropShape {
-                    bootstrap,
-                    ..self.opts.drop_shape()
-                };
-                reader.read_warm(frames, &mut warm)
-            }
-            Method::Circle => self.opts.circle().read_window(frames),
-        }
+        let warm = &self.warm;
+        with_reader!(self.opts, r => r.read_series_window(frames, bootstrap, warm))
     }
 }
 
@@ -235,10 +287,7 @@ pub fn measure<const D: usize>(
     pts: &[[f64; D]],
     opts: &MeasureOptions,
 ) -> Result<Angles, MeasureError> {
-    match opts.method {
-        Method::DropShape => opts.drop_shape().read_frame(pts),
-        Method::Circle => opts.circle().read_frame(pts),
-    }
+    with_reader!(opts, r => r.read_frame(pts))
 }
 
 /// Both angles of an averaging window's frames with the chosen reader.
@@ -246,10 +295,7 @@ pub fn measure_window<const D: usize>(
     frames: &[&[[f64; D]]],
     opts: &MeasureOptions,
 ) -> Result<Angles, MeasureError> {
-    match opts.method {
-        Method::DropShape => opts.drop_shape().read_window(frames),
-        Method::Circle => opts.circle().read_window(frames),
-    }
+    with_reader!(opts, r => r.read_window(frames))
 }
 
 /// The mean of per-frame readings (the frames that could be read): each angle's mean, with the
