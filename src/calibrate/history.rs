@@ -32,7 +32,7 @@
 //! The budget counts points (replications included); each costs masses × seeds simulations.
 
 use super::objective::{self, Objective};
-use super::surrogate::Model;
+use super::surrogate::{Model, distance};
 use super::{Evaluation, Params, Settings, Simulator, average_seeds};
 use crate::experiment::Observation;
 use crate::results::SimOutcome;
@@ -134,14 +134,6 @@ pub fn latin_hypercube(n: usize, k: usize, rng: &mut StdRng) -> Vec<Vec<f64>> {
                 .collect()
         })
         .collect()
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The implausibility of a seed-mean angle `sim` (with extra variance `var_sim`) against `exp`.

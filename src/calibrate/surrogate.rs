@@ -49,7 +49,8 @@ pub fn matern52(r: f64, ell: f64) -> f64 {
     (1.0 + a + a * a / 3.0) * (-a).exp()
 }
 
-fn distance(a: &[f64], b: &[f64]) -> f64 {
+/// Euclidean distance in the unit cube.
+pub fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).powi(2))
