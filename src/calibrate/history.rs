@@ -31,15 +31,15 @@
 //!
 //! The budget counts points (replications included); each costs masses × seeds simulations.
 
-use super::objective::{self, Objective};
+use super::objective;
 use super::surrogate::{Model, distance};
 use super::{Evaluation, Params, Settings, Simulator, average_seeds};
 use crate::experiment::Observation;
 use crate::results::SimOutcome;
+pub use crate::results::calibration::{HistoryMatch, NoiseOf, Point};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// A point is ruled out when an implausibility reaches this.
@@ -57,50 +57,6 @@ const LOCAL_CENTRES: usize = 3;
 const LOCAL_RADIUS: f64 = 0.1;
 /// The least-implausible picks of a wave are at least this far apart (unit cube).
 const MIN_SPACING: f64 = 0.05;
-
-/// One evaluated point: its replicate runs and what they say.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Point {
-    /// the evaluation (1-based) that last ran it, and its wave
-    pub index: usize,
-    pub wave: usize,
-    pub params: Params,
-    /// unit-cube coordinates of the free parameters
-    pub unit: Vec<f64>,
-    pub seeds: Vec<u64>,
-    /// the seed-mean outcome per fitted mass, and J on them
-    pub outcomes: Vec<SimOutcome>,
-    pub objective: Objective,
-    /// J's standard error over the seeds (J of each seed's runs alone)
-    pub objective_se: f64,
-    /// the largest implausibility over masses and angles (`None`: a run failed)
-    pub implausibility: Option<f64>,
-    pub plausible: bool,
-}
-
-/// The seeds' scatter of one mass, pooled over the points.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NoiseOf {
-    pub mass_mg: f64,
-    pub sd_receding_deg: f64,
-    pub sd_advancing_deg: f64,
-}
-
-/// The result of history matching.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct HistoryMatch {
-    pub cutoff: f64,
-    pub sigma_exp_deg: f64,
-    pub model_fraction: f64,
-    pub waves: usize,
-    pub noise: Vec<NoiseOf>,
-    pub points: Vec<Point>,
-    /// the range of each parameter over the plausible points (over the three least implausible
-    /// when none is plausible: then `none_plausible`)
-    pub region_lo: Params,
-    pub region_hi: Params,
-    pub none_plausible: bool,
-}
 
 /// The runs of one point, mass by mass and seed by seed.
 pub struct PointRuns {

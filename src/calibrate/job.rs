@@ -7,7 +7,7 @@
 //! data and, if asked, the quick validation. The report is drawn from these files by
 //! `dropcal report`, which the command line calls afterwards.
 
-use super::objective::{self, Objective};
+use super::objective;
 use super::store::Store;
 use super::{
     Evaluation, Method, Params, SeedScatter, Settings, Simulator, Space, SphSimulator,
@@ -16,9 +16,9 @@ use super::{
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
+pub use crate::results::calibration::{CalibrationSummary, FreshResult, NamedParams};
 use crate::results::{BEST_DIR, SimOutcome, VALIDATION_DIR, detail_file};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// What to calibrate, already parsed and typed.
@@ -51,21 +51,6 @@ pub struct CalibrateJob {
 /// The fresh seeds start this far above the base seed, past any seed a search replicates with.
 pub const FRESH_SEED_OFFSET: u64 = 1000;
 
-/// The best point re-simulated with fresh seeds: the calibration's reported result.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct FreshResult {
-    pub seeds: Vec<u64>,
-    /// seed means per fitted mass (± combines the seeds' scatter and the ruler's), and J on them
-    pub outcomes: Vec<SimOutcome>,
-    pub objective: Objective,
-    /// the same for the held-out masses, against the experiment interpolated between masses
-    pub holdout_outcomes: Vec<SimOutcome>,
-    pub holdout_objective: Option<Objective>,
-    /// every seed's angles at the fitted masses, their scatter and the noise floor it implies
-    pub scatter: Option<SeedScatter>,
-    pub wall_time_s: f64,
-}
-
 /// Where the calibration is after one more evaluation.
 pub struct Progress<'a> {
     pub evaluation: &'a Evaluation,
@@ -74,74 +59,6 @@ pub struct Progress<'a> {
     pub elapsed_s: f64,
     /// an upper estimate of the time left, from the evaluations that simulated
     pub eta_s: f64,
-}
-
-/// The best parameters by name.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NamedParams {
-    pub s_ff: f64,
-    pub s_fw: f64,
-    pub s_fn: f64,
-    pub c: f64,
-}
-
-/// `summary.json` of a calibration. Written through a JSON value, so its keys are sorted at every
-/// level.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct CalibrationSummary {
-    pub version: String,
-    pub dim: usize,
-    pub method: Method,
-    pub budget: usize,
-    pub seed: u64,
-    pub jitter_seeds: Vec<u64>,
-    pub fitted_masses_mg: Vec<f64>,
-    pub holdout_masses_mg: Vec<f64>,
-    pub space: Space,
-    pub start: Params,
-    /// evaluations made, and the 1-based one that first reached the best
-    pub evaluations: usize,
-    pub evaluations_to_best: usize,
-    pub best_params: NamedParams,
-    /// the search's reading of the best point (the seeds it was chosen on: biased low)
-    pub best_objective: Objective,
-    pub best_outcomes: Vec<SimOutcome>,
-    /// the best point re-simulated with fresh seeds, at the fitted and the held-out masses:
-    /// the result
-    pub fresh: FreshResult,
-    /// the experiment at the held-out masses (interpolated between measured masses)
-    pub holdout_experiment: Vec<Observation>,
-    pub holdout_outcomes: Vec<SimOutcome>,
-    pub holdout_objective: Option<Objective>,
-    /// every evaluated point's implausibility and the plausible region ([`super::history`])
-    pub plausible: super::history::HistoryMatch,
-    /// with two or more seeds: the seeds' angles at the best point and the noise floor
-    pub seed_scatter: Option<SeedScatter>,
-    pub simulations_run: usize,
-    pub simulations_in_store_before: usize,
-    /// the search's wall time and the held-out masses' apart (s)
-    pub wall_time_s: f64,
-    pub holdout_wall_time_s: f64,
-}
-
-impl CalibrationSummary {
-    /// Read a calibration's `summary.json`.
-    pub fn read(path: &std::path::Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
-            format!(
-                "{}: not a calibration summary, or from an older format ({e})",
-                path.display()
-            )
-        })
-    }
-
-    /// The JSON text written to `summary.json`.
-    pub fn to_json(&self) -> String {
-        let v = serde_json::to_value(self).expect("serialises");
-        serde_json::to_string_pretty(&v).expect("serialises")
-    }
 }
 
 impl CalibrateJob {
@@ -250,94 +167,15 @@ pub fn run(
         });
     };
     let cal = super::calibrate(&sim, &job.obs, &settings, &mut observer)?;
-    // the result: the best point with seeds the search never saw, every mass at once
-    let held_started = std::time::Instant::now();
-    let fresh_seeds: Vec<u64> = (0..job.fresh_seeds as u64)
-        .map(|k| base.scene.seed + FRESH_SEED_OFFSET + k)
-        .collect();
-    let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
-    let jobs: Vec<(f64, u64)> = all
-        .iter()
-        .flat_map(|&m| fresh_seeds.iter().map(move |&s| (m, s)))
-        .collect();
-    let runs: Vec<SimOutcome> = jobs
-        .par_iter()
-        .map(|&(m, s)| Simulator::simulate_seed(&sim, &cal.best.params, m, s))
-        .collect();
-    let per_mass: Vec<(f64, Vec<SimOutcome>)> = all
-        .iter()
-        .enumerate()
-        .map(|(i, &m)| {
-            let n = fresh_seeds.len();
-            (m, runs[i * n..(i + 1) * n].to_vec())
-        })
-        .collect();
-    let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
-    let (fresh_fit, held) = averaged.split_at(fit.len());
-    let holdout_experiment: Vec<Observation> = job
-        .holdout
-        .iter()
-        .map(|&m| crate::experiment::at(&job.obs, m).expect("checked by fitted()"))
-        .collect();
-    let holdout_objective =
-        (!held.is_empty()).then(|| objective::evaluate(held, &holdout_experiment));
-    let fresh = FreshResult {
-        seeds: fresh_seeds.clone(),
-        outcomes: fresh_fit.to_vec(),
-        objective: objective::evaluate(fresh_fit, &job.obs),
-        holdout_outcomes: held.to_vec(),
-        holdout_objective: holdout_objective.clone(),
-        scatter: SeedScatter::from_outcomes(&fresh_seeds, &per_mass[..fit.len()], &job.obs),
-        wall_time_s: held_started.elapsed().as_secs_f64(),
-    };
-    // what history matching concludes from the search's runs (from the store)
+    let fresh = fresh_result(job, &sim, &cal.best.params, &fit);
     let plausible = match &cal.history {
         Some(h) => h.clone(),
-        None => {
-            let mut runs: Vec<super::history::PointRuns> = Vec::new();
-            for e in &cal.evaluations {
-                if runs.iter().any(|r| r.params == e.params) {
-                    continue;
-                }
-                let each = fit
-                    .par_iter()
-                    .map(|&m| {
-                        settings
-                            .seeds
-                            .iter()
-                            .map(|&s| Simulator::simulate_seed(&sim, &e.params, m, s))
-                            .collect()
-                    })
-                    .collect();
-                runs.push(super::history::PointRuns {
-                    unit: settings.space.to_unit(&e.params),
-                    params: e.params,
-                    seeds: settings.seeds.clone(),
-                    each,
-                    wave: 1,
-                    index: e.index,
-                });
-            }
-            let noise = fresh.scatter.as_ref().map(|sc| {
-                sc.per_mass
-                    .iter()
-                    .map(|m| {
-                        let sd = |v: &[f64]| {
-                            crate::stats::mean_and_variance(v.iter().copied())
-                                .map_or(0.0, |(_, var)| var.sqrt())
-                        };
-                        super::history::NoiseOf {
-                            mass_mg: m.mass_mg,
-                            sd_receding_deg: sd(&m.receding_deg),
-                            sd_advancing_deg: sd(&m.advancing_deg),
-                        }
-                    })
-                    .collect()
-            });
-            super::history::match_points(&runs, &fit, &job.obs, 1, noise)
-        }
+        None => plausible_from_store(&sim, &cal.evaluations, &settings, &job.obs, &fresh),
     };
-    let held = held.to_vec();
+    let held = fresh.holdout_outcomes.clone();
+    let holdout_experiment = holdout_experiment(job);
+    let holdout_objective = fresh.holdout_objective.clone();
+    let fresh_seeds = fresh.seeds.clone();
     let holdout_wall_time_s = fresh.wall_time_s;
     let best_cfg = {
         let mut c = sim.config(&cal.best.params, base.scene.mass_mg);
@@ -421,4 +259,98 @@ pub fn run(
         }
     }
     Ok(summary)
+}
+
+/// The experiment at the held-out masses (interpolated between measured ones).
+fn holdout_experiment(job: &CalibrateJob) -> Vec<Observation> {
+    job.holdout
+        .iter()
+        .map(|&m| crate::experiment::at(&job.obs, m).expect("checked by fitted()"))
+        .collect()
+}
+
+/// The result: the best point `p` re-simulated with seeds the search never saw, at every fitted
+/// and held-out mass at once.
+fn fresh_result(job: &CalibrateJob, sim: &SphSimulator, p: &Params, fit: &[f64]) -> FreshResult {
+    let started = std::time::Instant::now();
+    let seeds: Vec<u64> = (0..job.fresh_seeds as u64)
+        .map(|k| job.base.scene.seed + FRESH_SEED_OFFSET + k)
+        .collect();
+    let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
+    let jobs: Vec<(f64, u64)> = all
+        .iter()
+        .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
+        .collect();
+    let runs: Vec<SimOutcome> = jobs
+        .par_iter()
+        .map(|&(m, s)| Simulator::simulate_seed(sim, p, m, s))
+        .collect();
+    let per_mass: Vec<(f64, Vec<SimOutcome>)> = all
+        .iter()
+        .zip(runs.chunks(seeds.len()))
+        .map(|(&m, each)| (m, each.to_vec()))
+        .collect();
+    let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
+    let (fresh_fit, held) = averaged.split_at(fit.len());
+    FreshResult {
+        outcomes: fresh_fit.to_vec(),
+        objective: objective::evaluate(fresh_fit, &job.obs),
+        holdout_outcomes: held.to_vec(),
+        holdout_objective: (!held.is_empty())
+            .then(|| objective::evaluate(held, &holdout_experiment(job))),
+        scatter: SeedScatter::from_outcomes(&seeds, &per_mass[..fit.len()], &job.obs),
+        seeds,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    }
+}
+
+/// What history matching concludes from a search without waves: every evaluated point's runs
+/// (from the store), with the fresh seeds' scatter as the noise when the search had no
+/// replicates.
+fn plausible_from_store(
+    sim: &SphSimulator,
+    evaluations: &[Evaluation],
+    settings: &Settings,
+    obs: &[Observation],
+    fresh: &FreshResult,
+) -> super::history::HistoryMatch {
+    let mut runs: Vec<super::history::PointRuns> = Vec::new();
+    for e in evaluations {
+        if runs.iter().any(|r| r.params == e.params) {
+            continue;
+        }
+        let each = settings
+            .masses
+            .par_iter()
+            .map(|&m| {
+                settings
+                    .seeds
+                    .iter()
+                    .map(|&s| Simulator::simulate_seed(sim, &e.params, m, s))
+                    .collect()
+            })
+            .collect();
+        runs.push(super::history::PointRuns {
+            unit: settings.space.to_unit(&e.params),
+            params: e.params,
+            seeds: settings.seeds.clone(),
+            each,
+            wave: 1,
+            index: e.index,
+        });
+    }
+    let sd = |v: &[f64]| {
+        crate::stats::mean_and_variance(v.iter().copied()).map_or(0.0, |(_, var)| var.sqrt())
+    };
+    let noise = fresh.scatter.as_ref().map(|sc| {
+        sc.per_mass
+            .iter()
+            .map(|m| super::history::NoiseOf {
+                mass_mg: m.mass_mg,
+                sd_receding_deg: sd(&m.receding_deg),
+                sd_advancing_deg: sd(&m.advancing_deg),
+            })
+            .collect()
+    });
+    super::history::match_points(&runs, &settings.masses, obs, 1, noise)
 }

@@ -19,6 +19,7 @@ pub mod surrogate;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::results::Detail;
+pub use crate::results::calibration::{Floor, Method, Params, SeedAngles, SeedScatter, Space};
 use crate::run;
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 use argmin::solver::neldermead::NelderMead;
@@ -26,25 +27,13 @@ use argmin::solver::particleswarm::ParticleSwarm;
 use objective::{Objective, SimOutcome};
 use rand::SeedableRng;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::sync::Mutex;
 use std::time::Instant;
 use store::Store;
 
 /// The calibrated parameters, in this order.
 pub const NAMES: [&str; 4] = ["s_ff", "s_fw", "s_fn", "c"];
-
-/// Physical parameter values `[s_ff, s_fw, s_fn, c]` (s in the configured unit, c in m/s).
-pub type Params = [f64; 4];
-
-/// Bounds and fixed values of the search.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Space {
-    pub lo: Params,
-    pub hi: Params,
-    /// parameters held at a value (`--fix c=8`)
-    pub fixed: [Option<f64>; 4],
-}
 
 impl Space {
     /// Default bounds: the s around the thesis's values over about a decade each side (s_fn's
@@ -249,38 +238,6 @@ impl SphSimulator {
     }
 }
 
-/// How much the angles scatter between jitter seeds at one parameter set, and the objective's
-/// noise floor that scatter implies ([`objective::noise_floor`]).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SeedScatter {
-    pub seeds: Vec<u64>,
-    pub per_mass: Vec<SeedAngles>,
-    /// the seeds' standard deviation, pooled over the masses: √(mean of the per-mass variances)
-    pub sd_receding_deg: f64,
-    pub sd_advancing_deg: f64,
-    /// mean deviations (%) and J a model exactly on the experiment would read with one seed
-    pub floor_one_seed: Floor,
-    /// the same for the average of all the seeds
-    pub floor_all_seeds: Floor,
-}
-
-/// One mass's angles and statuses, seed by seed.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SeedAngles {
-    pub mass_mg: f64,
-    pub receding_deg: Vec<f64>,
-    pub advancing_deg: Vec<f64>,
-    pub status: Vec<Option<crate::status::Status>>,
-}
-
-/// A noise floor: θR and θA mean deviations (%) and the objective ½(θR + θA).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Floor {
-    pub receding_pct: f64,
-    pub advancing_pct: f64,
-    pub objective: f64,
-}
-
 impl SeedScatter {
     /// From every seed's outcome, mass by mass; `None` with fewer than two seeds, or if any run
     /// failed or could not be measured.
@@ -382,24 +339,6 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
             None,
         ),
     }
-}
-
-/// The search method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// argmin's Nelder–Mead from the start simplex
-    #[value(alias = "nm")]
-    NelderMead,
-    /// argmin's particle swarm
-    #[value(name = "pso", alias = "particle-swarm")]
-    ParticleSwarm,
-    /// Kriging surrogate with expected improvement ([`surrogate`])
-    #[value(alias = "ego")]
-    Kriging,
-    /// history matching in waves with replicate seeds ([`history`])
-    #[value(alias = "history-matching")]
-    History,
 }
 
 /// One evaluation: a parameter set, every mass's outcome, the objective.

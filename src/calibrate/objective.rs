@@ -13,7 +13,6 @@
 
 use crate::experiment::Observation;
 use crate::status::Status;
-use serde::{Deserialize, Serialize};
 
 /// Penalty (in objective points) of a wrong status, per mass.
 pub const STATUS_PENALTY: f64 = 25.0;
@@ -21,20 +20,7 @@ pub const STATUS_PENALTY: f64 = 25.0;
 pub const UNSTABLE_PENALTY: f64 = 100.0;
 
 pub use crate::results::SimOutcome;
-
-/// The parts of the objective.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Objective {
-    /// mean relative deviation of θR and θA over the measured runs (%)
-    pub mean_dev_receding_pct: f64,
-    pub mean_dev_advancing_pct: f64,
-    pub wrong_status: usize,
-    /// simulated statuses that were undecided (scored half wrong)
-    #[serde(default)]
-    pub undecided_status: usize,
-    pub failed: usize,
-    pub total: f64,
-}
+pub use crate::results::calibration::Objective;
 
 /// Relative deviation |num − exp| / exp in percent (the thesis's definition).
 pub fn deviation_pct(num: f64, exp: f64) -> f64 {

@@ -11,6 +11,7 @@ use crate::experiment::Observation;
 use crate::output::write_atomic;
 use crate::results::Detail;
 use crate::results::SimOutcome;
+use crate::results::calibration::{FreshResult, HistoryMatch};
 use std::path::Path;
 use table::{Angle, angle_table, status_table};
 use thesis::{ThesisRow, erratum_flags};
@@ -32,30 +33,10 @@ pub struct Results {
     /// the experiment at held-out masses between measured ones (interpolated)
     pub holdout_experiment: Vec<Observation>,
     /// a calibration's evaluated points and its plausible region
-    pub plausible: Option<Plausible>,
+    pub plausible: Option<HistoryMatch>,
     /// the fresh seeds of a calibration's result, and what the search read at its best point
     pub fresh_seeds: Vec<u64>,
     pub search_best: Vec<SimOutcome>,
-}
-
-/// What the report draws of a calibration's plausible region (`summary.json`'s `plausible`).
-#[derive(Clone, Debug, Default, serde::Deserialize)]
-pub struct Plausible {
-    pub cutoff: f64,
-    pub sigma_exp_deg: f64,
-    pub model_fraction: f64,
-    pub points: Vec<PlausiblePoint>,
-    pub region_lo: [f64; 4],
-    pub region_hi: [f64; 4],
-    pub none_plausible: bool,
-}
-
-/// One evaluated point as the report draws it.
-#[derive(Clone, Debug, Default, serde::Deserialize)]
-pub struct PlausiblePoint {
-    pub params: [f64; 4],
-    pub implausibility: Option<f64>,
-    pub plausible: bool,
 }
 
 pub use crate::results::{BEST_DIR, VALIDATION_DIR, detail_file};
@@ -110,20 +91,19 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
         };
         // the result is the best point with fresh seeds, where the calibration made one
         let search_best = parse("best_outcomes")?;
-        let fresh = v.get("fresh");
-        let (fitted, held_out, fresh_seeds) = match fresh {
-            Some(f) => {
-                let field = |k: &str| {
-                    serde_json::from_value::<Vec<SimOutcome>>(f.get(k).cloned().unwrap_or_default())
-                        .map_err(|e| format!("{}: `fresh.{k}`: {e}", path.display()))
-                };
-                (
-                    field("outcomes")?,
-                    field("holdout_outcomes")?,
-                    serde_json::from_value(f.get("seeds").cloned().unwrap_or_default())
-                        .unwrap_or_default(),
-                )
-            }
+        let fresh: Option<FreshResult> = match v.get("fresh") {
+            Some(f) => Some(
+                serde_json::from_value(f.clone())
+                    .map_err(|e| format!("{}: `fresh`: {e}", path.display()))?,
+            ),
+            None => None,
+        };
+        let (fitted, held_out, fresh_seeds) = match &fresh {
+            Some(f) => (
+                f.outcomes.clone(),
+                f.holdout_outcomes.clone(),
+                f.seeds.clone(),
+            ),
             None => (search_best.clone(), parse("holdout_outcomes")?, Vec::new()),
         };
         let holdout_experiment: Vec<Observation> = match v.get("holdout_experiment") {
@@ -131,7 +111,7 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
                 .map_err(|e| format!("{}: `holdout_experiment`: {e}", path.display()))?,
             None => Vec::new(),
         };
-        let plausible: Option<Plausible> = match v.get("plausible") {
+        let plausible: Option<HistoryMatch> = match v.get("plausible") {
             Some(p) => Some(
                 serde_json::from_value(p.clone())
                     .map_err(|e| format!("{}: `plausible`: {e}", path.display()))?,
@@ -525,7 +505,7 @@ fn search_table(search: &[SimOutcome], fresh: &[SimOutcome]) -> String {
 
 /// The plausible region: its table, the pairwise scatter of the evaluated points, and
 /// `plausible.csv` (every point with its implausibility) for the figure's data.
-fn plausible_section(out: &Path, dim: usize, p: &Plausible) -> Result<String, String> {
+fn plausible_section(out: &Path, dim: usize, p: &HistoryMatch) -> Result<String, String> {
     let names = ["s_ff", "s_fw", "s_fn", "c (m/s)"];
     let kept = p.points.iter().filter(|x| x.plausible).count();
     let mut md = format!(

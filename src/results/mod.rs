@@ -1,6 +1,7 @@
 //! Result records shared by the jobs and the report: the bottom floor beside `config`, so the
 //! report draws what a job wrote without importing the job.
 
+pub mod calibration;
 pub mod detail;
 pub mod outcome;
 
