@@ -15,7 +15,6 @@ use crate::experiment::Observation;
 use crate::output::write_atomic;
 use crate::results::SimOutcome;
 use crate::status::Status;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::{Path, PathBuf};
@@ -198,35 +197,25 @@ pub fn mass_results(outcomes: &[SimOutcome], obs: &[Observation]) -> Vec<MassRes
 /// average ([`crate::calibrate::average_seeds`]).
 pub fn run_case(def: &CaseDef, cfg: &Config, obs: &[Observation]) -> CaseResult {
     let started = std::time::Instant::now();
-    let seeds: Vec<Option<u64>> = if def.seeds.is_empty() {
-        vec![None]
+    // without replicates, the configuration's own seed
+    let seeds = if def.seeds.is_empty() {
+        vec![cfg.scene.seed]
     } else {
-        def.seeds.iter().copied().map(Some).collect()
+        def.seeds.clone()
     };
-    let jobs: Vec<(f64, Option<u64>)> = def
-        .masses
-        .iter()
-        .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
-        .collect();
-    let runs: Vec<SimOutcome> = jobs
-        .par_iter()
-        .map(|&(m, seed)| {
-            let mut c = cfg.clone();
-            c.scene.mass_mg = m;
-            if let Some(s) = seed {
-                c.scene.seed = s;
-            }
-            simulate_config(&c).0
-        })
-        .collect();
-    let per_mass: Vec<&[SimOutcome]> = runs.chunks(seeds.len()).collect();
+    let per_mass = crate::calibrate::per_mass_and_seed(&def.masses, &seeds, |m, seed| {
+        let mut c = cfg.clone();
+        c.scene.mass_mg = m;
+        c.scene.seed = seed;
+        simulate_config(&c).0
+    });
     let outcomes: Vec<SimOutcome> = per_mass
         .iter()
-        .map(|each| crate::calibrate::average_seeds(each))
+        .map(|(_, each)| crate::calibrate::average_seeds(each))
         .collect();
     let mut masses = mass_results(&outcomes, obs);
     if seeds.len() > 1 {
-        for (m, each) in masses.iter_mut().zip(&per_mass) {
+        for (m, (_, each)) in masses.iter_mut().zip(&per_mass) {
             m.seed_receding_deg = each.iter().map(|o| o.receding_deg).collect();
             m.seed_advancing_deg = each.iter().map(|o| o.advancing_deg).collect();
         }

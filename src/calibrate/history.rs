@@ -335,23 +335,14 @@ pub fn history_match(
         let noise = pooled_noise(&runs, masses);
         let points: Vec<Point> = runs.iter().map(|r| assess(r, &noise, obs)).collect();
         let per = wall / touched.len().max(1) as f64;
+        let best = to_evaluation(best_of(&points), per);
         for &i in &touched {
-            let p = &points[i];
-            let e = Evaluation {
-                index: p.index,
-                params: p.params,
-                outcomes: p.outcomes.clone(),
-                objective: p.objective.clone(),
-                wall_time_s: per,
-                seeds: p.seeds.len(),
-                implausibility: p.implausibility,
-            };
+            let e = to_evaluation(&points[i], per);
             log.push(e.clone());
-            let best = best_of(&points);
-            observer(&e, &to_evaluation(best, per));
+            observer(&e, &best);
         }
         if log.len() >= budget {
-            return Ok((log, match_points(&runs, masses, obs, wave, None)));
+            return Ok((log, conclude(points, noise, wave)));
         }
         // the next wave
         let left = budget - log.len();
@@ -391,6 +382,12 @@ pub fn match_points(
         _ => pooled_noise(runs, masses),
     };
     let points: Vec<Point> = runs.iter().map(|r| assess(r, &noise, obs)).collect();
+    conclude(points, noise, waves)
+}
+
+/// The plausible region of assessed points: the range of the plausible ones, or of the three
+/// least implausible when none is.
+fn conclude(points: Vec<Point>, noise: Vec<NoiseOf>, waves: usize) -> HistoryMatch {
     let mut sorted: Vec<&Point> = points.iter().collect();
     sorted.sort_by(|a, b| rank_key(a).partial_cmp(&rank_key(b)).expect("finite"));
     let kept: Vec<&Point> = sorted.iter().copied().filter(|p| p.plausible).collect();
@@ -438,7 +435,7 @@ fn replicate_or_explore(points: &[Point], n_seeds: usize) -> Option<usize> {
 }
 
 /// The best point: the lowest J of the seed means.
-fn best_of(points: &[Point]) -> &Point {
+pub fn best_of(points: &[Point]) -> &Point {
     points
         .iter()
         .min_by(|a, b| a.objective.total.total_cmp(&b.objective.total))

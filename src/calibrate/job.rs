@@ -11,14 +11,13 @@ use super::objective;
 use super::store::Store;
 use super::{
     Evaluation, Method, Params, SeedScatter, Settings, Simulator, Space, SphSimulator,
-    average_seeds,
+    average_seeds, per_mass_and_seed,
 };
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
 pub use crate::results::calibration::{CalibrationSummary, FreshResult, NamedParams};
 use crate::results::{BEST_DIR, SimOutcome, VALIDATION_DIR, detail_file};
-use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// What to calibrate, already parsed and typed.
@@ -277,19 +276,7 @@ fn fresh_result(job: &CalibrateJob, sim: &SphSimulator, p: &Params, fit: &[f64])
         .map(|k| job.base.scene.seed + FRESH_SEED_OFFSET + k)
         .collect();
     let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
-    let jobs: Vec<(f64, u64)> = all
-        .iter()
-        .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
-        .collect();
-    let runs: Vec<SimOutcome> = jobs
-        .par_iter()
-        .map(|&(m, s)| Simulator::simulate_seed(sim, p, m, s))
-        .collect();
-    let per_mass: Vec<(f64, Vec<SimOutcome>)> = all
-        .iter()
-        .zip(runs.chunks(seeds.len()))
-        .map(|(&m, each)| (m, each.to_vec()))
-        .collect();
+    let per_mass = per_mass_and_seed(&all, &seeds, |m, s| sim.simulate_seed(p, m, s));
     let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
     let (fresh_fit, held) = averaged.split_at(fit.len());
     FreshResult {
@@ -319,17 +306,12 @@ fn plausible_from_store(
         if runs.iter().any(|r| r.params == e.params) {
             continue;
         }
-        let each = settings
-            .masses
-            .par_iter()
-            .map(|&m| {
-                settings
-                    .seeds
-                    .iter()
-                    .map(|&s| Simulator::simulate_seed(sim, &e.params, m, s))
-                    .collect()
-            })
-            .collect();
+        let each = per_mass_and_seed(&settings.masses, &settings.seeds, |m, s| {
+            sim.simulate_seed(&e.params, m, s)
+        })
+        .into_iter()
+        .map(|(_, runs)| runs)
+        .collect();
         runs.push(super::history::PointRuns {
             unit: settings.space.to_unit(&e.params),
             params: e.params,

@@ -160,18 +160,53 @@ impl SphSimulator {
 impl Simulator for SphSimulator {
     fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
         if self.seeds.len() <= 1 {
-            return self.run_seed(p, mass_mg, self.base.scene.seed);
+            return self.simulate_seed(p, mass_mg, self.base.scene.seed);
         }
         let each: Vec<SimOutcome> = self
             .seeds
             .par_iter()
-            .map(|&s| self.run_seed(p, mass_mg, s))
+            .map(|&s| self.simulate_seed(p, mass_mg, s))
             .collect();
         average_seeds(&each)
     }
+
+    /// One simulation of one mass with one seed, from the store when it finished before.
     fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
-        self.run_seed(p, mass_mg, seed)
+        let mut cfg = self.config(p, mass_mg);
+        cfg.scene.seed = seed;
+        if let Some(o) = self.store.get(&cfg) {
+            return o;
+        }
+        let (outcome, detail) = simulate_config(&cfg);
+        self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        // a store that cannot be written costs a rerun later, never this result; the figure
+        // data goes first, so a stored outcome has it
+        if let Some(d) = &detail {
+            let _ = self.store.put_detail(&cfg, d);
+        }
+        let _ = self.store.put(&cfg, &outcome);
+        outcome
     }
+}
+
+/// Every mass run with every seed, all as parallel tasks at once: per mass, its runs in the
+/// order of `seeds` (which must not be empty).
+pub fn per_mass_and_seed(
+    masses: &[f64],
+    seeds: &[u64],
+    run: impl Fn(f64, u64) -> SimOutcome + Sync,
+) -> Vec<(f64, Vec<SimOutcome>)> {
+    assert!(!seeds.is_empty(), "at least one seed");
+    let jobs: Vec<(f64, u64)> = masses
+        .iter()
+        .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
+        .collect();
+    let runs: Vec<SimOutcome> = jobs.par_iter().map(|&(m, s)| run(m, s)).collect();
+    masses
+        .iter()
+        .zip(runs.chunks(seeds.len()))
+        .map(|(&m, each)| (m, each.to_vec()))
+        .collect()
 }
 
 /// One outcome from the same mass simulated with several jitter seeds: any run that failed
@@ -215,26 +250,6 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
         status,
         instability: None,
         wall_time_s: each.iter().map(|o| o.wall_time_s).sum(),
-    }
-}
-
-impl SphSimulator {
-    /// One simulation of one mass with one seed, from the store when it finished before.
-    fn run_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
-        let mut cfg = self.config(p, mass_mg);
-        cfg.scene.seed = seed;
-        if let Some(o) = self.store.get(&cfg) {
-            return o;
-        }
-        let (outcome, detail) = simulate_config(&cfg);
-        self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        // a store that cannot be written costs a rerun later, never this result; the figure
-        // data goes first, so a stored outcome has it
-        if let Some(d) = &detail {
-            let _ = self.store.put_detail(&cfg, d);
-        }
-        let _ = self.store.put(&cfg, &outcome);
-        outcome
     }
 }
 
@@ -302,13 +317,7 @@ impl SphSimulator {
         masses: &[f64],
         obs: &[Observation],
     ) -> Option<SeedScatter> {
-        let each: Vec<(f64, Vec<SimOutcome>)> = masses
-            .iter()
-            .map(|&m| {
-                let outs = self.seeds.iter().map(|&s| self.run_seed(p, m, s)).collect();
-                (m, outs)
-            })
-            .collect();
+        let each = per_mass_and_seed(masses, &self.seeds, |m, s| self.simulate_seed(p, m, s));
         SeedScatter::from_outcomes(&self.seeds, &each, obs)
     }
 }
@@ -463,11 +472,7 @@ pub fn calibrate(
         let (log, matched) = history::history_match(sim, obs, settings, observer)?;
         let mut cal = finish(log, started)?;
         // the best of the points, replications included (a replicated point's last evaluation)
-        let best = matched
-            .points
-            .iter()
-            .min_by(|a, b| a.objective.total.total_cmp(&b.objective.total))
-            .expect("non-empty");
+        let best = history::best_of(&matched.points);
         cal.best = cal
             .evaluations
             .iter()

@@ -556,25 +556,13 @@ fn print_calibration(
         (Some(v), None) => format!("{v:.2}"),
         _ => "—".into(),
     };
-    let experiment_at = |m: f64| {
-        obs.iter()
-            .find(|e| e.mass_mg == m)
-            .cloned()
-            .or_else(|| {
-                s.holdout_experiment
-                    .iter()
-                    .find(|e| e.mass_mg == m)
-                    .cloned()
-            })
-            .expect("checked by the job")
-    };
     for (o, held) in f
         .outcomes
         .iter()
         .map(|o| (o, false))
         .chain(f.holdout_outcomes.iter().map(|o| (o, true)))
     {
-        let e = experiment_at(o.mass_mg);
+        let e = experiment::at(obs, o.mass_mg).expect("checked by the job");
         println!(
             "  {:>5} mg{}: θR {} (exp {:.2}), θA {} (exp {:.2}), {} (exp {})",
             o.mass_mg,

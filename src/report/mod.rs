@@ -91,13 +91,18 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
         };
         // the result is the best point with fresh seeds, where the calibration made one
         let search_best = parse("best_outcomes")?;
-        let fresh: Option<FreshResult> = match v.get("fresh") {
-            Some(f) => Some(
-                serde_json::from_value(f.clone())
-                    .map_err(|e| format!("{}: `fresh`: {e}", path.display()))?,
-            ),
-            None => None,
-        };
+        // keys a summary of an older format may lack
+        fn optional<T: serde::de::DeserializeOwned>(
+            v: &serde_json::Value,
+            key: &str,
+            path: &Path,
+        ) -> Result<Option<T>, String> {
+            v.get(key)
+                .map(|x| serde_json::from_value(x.clone()))
+                .transpose()
+                .map_err(|e| format!("{}: `{key}`: {e}", path.display()))
+        }
+        let fresh: Option<FreshResult> = optional(&v, "fresh", &path)?;
         let (fitted, held_out, fresh_seeds) = match &fresh {
             Some(f) => (
                 f.outcomes.clone(),
@@ -106,18 +111,9 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             ),
             None => (search_best.clone(), parse("holdout_outcomes")?, Vec::new()),
         };
-        let holdout_experiment: Vec<Observation> = match v.get("holdout_experiment") {
-            Some(h) => serde_json::from_value(h.clone())
-                .map_err(|e| format!("{}: `holdout_experiment`: {e}", path.display()))?,
-            None => Vec::new(),
-        };
-        let plausible: Option<HistoryMatch> = match v.get("plausible") {
-            Some(p) => Some(
-                serde_json::from_value(p.clone())
-                    .map_err(|e| format!("{}: `plausible`: {e}", path.display()))?,
-            ),
-            None => None,
-        };
+        let holdout_experiment: Vec<Observation> =
+            optional(&v, "holdout_experiment", &path)?.unwrap_or_default();
+        let plausible: Option<HistoryMatch> = optional(&v, "plausible", &path)?;
         let mut details = Vec::new();
         for o in fitted.iter().chain(&held_out) {
             if let Some(d) = read_detail(&dir.join(BEST_DIR).join(detail_file(o.mass_mg)))? {
