@@ -8,6 +8,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod config;
 pub mod experiment;
+pub mod farm;
 pub mod measure;
 pub mod output;
 pub mod regress;

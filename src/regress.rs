@@ -8,8 +8,8 @@
 //! its seed means, whose ± includes the seeds' standard error; there a deviation worse by more
 //! than the tolerance but within the seeds' noise (p ≥ 0.05) is reported, not failed.
 
+use crate::calibrate::SimTask;
 use crate::calibrate::objective::deviation_pct;
-use crate::calibrate::simulate_config;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
@@ -203,11 +203,20 @@ pub fn run_case(def: &CaseDef, cfg: &Config, obs: &[Observation]) -> CaseResult 
     } else {
         def.seeds.clone()
     };
-    let per_mass = crate::calibrate::per_mass_and_seed(&def.masses, &seeds, |m, seed| {
-        let mut c = cfg.clone();
-        c.scene.mass_mg = m;
-        c.scene.seed = seed;
-        simulate_config(&c).0
+    let per_mass = crate::calibrate::per_mass_and_seed(&def.masses, &seeds, |runs| {
+        let tasks: Vec<SimTask> = runs
+            .iter()
+            .map(|&(m, seed)| {
+                let mut c = cfg.clone();
+                c.scene.mass_mg = m;
+                c.scene.seed = seed;
+                SimTask(c)
+            })
+            .collect();
+        crate::farm::map(&tasks, |_, _| {})
+            .into_iter()
+            .map(|(o, _)| o)
+            .collect()
     });
     let outcomes: Vec<SimOutcome> = per_mass
         .iter()

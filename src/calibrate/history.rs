@@ -39,7 +39,6 @@ use crate::results::SimOutcome;
 pub use crate::results::calibration::{HistoryMatch, NoiseOf, Point};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// A point is ruled out when an implausibility reaches this.
@@ -297,10 +296,11 @@ pub fn history_match(
             })
             .collect();
         let t0 = Instant::now();
-        let outs: Vec<SimOutcome> = jobs
-            .par_iter()
-            .map(|&(t, mi, s)| sim.simulate_seed(&todo[t].1, masses[mi], s))
+        let batch: Vec<(Params, f64, u64)> = jobs
+            .iter()
+            .map(|&(t, mi, s)| (todo[t].1, masses[mi], s))
             .collect();
+        let outs: Vec<SimOutcome> = sim.simulate_many(&batch);
         let wall = t0.elapsed().as_secs_f64();
         let mut it = outs.into_iter();
         let mut touched = Vec::new();

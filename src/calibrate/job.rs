@@ -276,7 +276,9 @@ fn fresh_result(job: &CalibrateJob, sim: &SphSimulator, p: &Params, fit: &[f64])
         .map(|k| job.base.scene.seed + FRESH_SEED_OFFSET + k)
         .collect();
     let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
-    let per_mass = per_mass_and_seed(&all, &seeds, |m, s| sim.simulate_seed(p, m, s));
+    let per_mass = per_mass_and_seed(&all, &seeds, |runs| {
+        sim.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
+    });
     let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
     let (fresh_fit, held) = averaged.split_at(fit.len());
     FreshResult {
@@ -306,8 +308,13 @@ fn plausible_from_store(
         if runs.iter().any(|r| r.params == e.params) {
             continue;
         }
-        let each = per_mass_and_seed(&settings.masses, &settings.seeds, |m, s| {
-            sim.simulate_seed(&e.params, m, s)
+        let each = per_mass_and_seed(&settings.masses, &settings.seeds, |runs| {
+            sim.simulate_many(
+                &runs
+                    .iter()
+                    .map(|&(m, s)| (e.params, m, s))
+                    .collect::<Vec<_>>(),
+            )
         })
         .into_iter()
         .map(|(_, runs)| runs)

@@ -18,6 +18,7 @@ pub mod surrogate;
 
 use crate::config::Config;
 use crate::experiment::Observation;
+use crate::farm;
 use crate::results::Detail;
 pub use crate::results::calibration::{Floor, Method, Params, SeedAngles, SeedScatter, Space};
 use crate::run;
@@ -27,7 +28,7 @@ use argmin::solver::particleswarm::ParticleSwarm;
 use objective::{Objective, SimOutcome};
 use rand::SeedableRng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
 use std::time::Instant;
 use store::Store;
@@ -130,6 +131,20 @@ pub trait Simulator: Sync {
         let _ = seed;
         self.simulate(params, mass_mg)
     }
+    /// Many one-seed runs `(params, mass, seed)` at once, answered in order: in parallel here;
+    /// the SPH simulator hands all that are not in its store to the [`farm`] in one batch.
+    fn simulate_many(&self, runs: &[(Params, f64, u64)]) -> Vec<SimOutcome> {
+        runs.par_iter()
+            .map(|(p, m, s)| self.simulate_seed(p, *m, *s))
+            .collect()
+    }
+    /// Every mass at one point, each averaged over the simulator's own seeds.
+    fn simulate_masses(&self, params: &Params, masses: &[f64]) -> Vec<SimOutcome> {
+        masses
+            .par_iter()
+            .map(|&m| self.simulate(params, m))
+            .collect()
+    }
 }
 
 /// The real simulator: the configured scene with the parameters set, through the on-disk store.
@@ -159,49 +174,110 @@ impl SphSimulator {
 
 impl Simulator for SphSimulator {
     fn simulate(&self, p: &Params, mass_mg: f64) -> SimOutcome {
-        if self.seeds.len() <= 1 {
-            return self.simulate_seed(p, mass_mg, self.base.scene.seed);
-        }
-        let each: Vec<SimOutcome> = self
-            .seeds
-            .par_iter()
-            .map(|&s| self.simulate_seed(p, mass_mg, s))
-            .collect();
-        average_seeds(&each)
+        self.simulate_masses(p, &[mass_mg]).remove(0)
     }
 
     /// One simulation of one mass with one seed, from the store when it finished before.
     fn simulate_seed(&self, p: &Params, mass_mg: f64, seed: u64) -> SimOutcome {
-        let mut cfg = self.config(p, mass_mg);
-        cfg.scene.seed = seed;
-        if let Some(o) = self.store.get(&cfg) {
-            return o;
+        self.simulate_many(&[(*p, mass_mg, seed)]).remove(0)
+    }
+
+    /// The runs found in the store are read; the rest go to the farm as one batch, and each is
+    /// stored as soon as it finishes (a store that cannot be written costs a rerun later, never
+    /// this result; the figure data goes first, so a stored outcome has it).
+    fn simulate_many(&self, runs: &[(Params, f64, u64)]) -> Vec<SimOutcome> {
+        let cfgs: Vec<Config> = runs
+            .iter()
+            .map(|(p, m, s)| {
+                let mut c = self.config(p, *m);
+                c.scene.seed = *s;
+                c
+            })
+            .collect();
+        let mut out: Vec<Option<SimOutcome>> = cfgs.iter().map(|c| self.store.get(c)).collect();
+        let todo: Vec<usize> = (0..cfgs.len()).filter(|&i| out[i].is_none()).collect();
+        let tasks: Vec<SimTask> = todo.iter().map(|&i| SimTask(cfgs[i].clone())).collect();
+        let done = farm::map(&tasks, |k, (outcome, detail)| {
+            let cfg = &tasks[k].0;
+            if let Some(d) = detail {
+                let _ = self.store.put_detail(cfg, d);
+            }
+            let _ = self.store.put(cfg, outcome);
+        });
+        self.ran
+            .fetch_add(todo.len(), std::sync::atomic::Ordering::Relaxed);
+        for (i, (o, _)) in todo.into_iter().zip(done) {
+            out[i] = Some(o);
         }
-        let (outcome, detail) = simulate_config(&cfg);
-        self.ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        // a store that cannot be written costs a rerun later, never this result; the figure
-        // data goes first, so a stored outcome has it
-        if let Some(d) = &detail {
-            let _ = self.store.put_detail(&cfg, d);
-        }
-        let _ = self.store.put(&cfg, &outcome);
-        outcome
+        out.into_iter()
+            .map(|o| o.expect("every run answered"))
+            .collect()
+    }
+
+    /// Every mass × seed in one batch, each mass's seeds then averaged ([`average_seeds`]; one
+    /// seed: its outcome as it is).
+    fn simulate_masses(&self, p: &Params, masses: &[f64]) -> Vec<SimOutcome> {
+        let seeds = if self.seeds.len() <= 1 {
+            vec![self.base.scene.seed]
+        } else {
+            self.seeds.clone()
+        };
+        per_mass_and_seed(masses, &seeds, |runs| {
+            self.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
+        })
+        .into_iter()
+        .map(|(_, each)| {
+            if each.len() == 1 {
+                each.into_iter().next().expect("one")
+            } else {
+                average_seeds(&each)
+            }
+        })
+        .collect()
     }
 }
 
-/// Every mass run with every seed, all as parallel tasks at once: per mass, its runs in the
-/// order of `seeds` (which must not be empty).
+/// One simulation of a resolved configuration as a farm task: its outcome and figure data
+/// ([`simulate_config`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SimTask(pub Config);
+
+impl farm::Work for SimTask {
+    type Out = (SimOutcome, Option<Detail>);
+    const KIND: &'static str = "simulation";
+    fn label(&self) -> String {
+        let c = &self.0;
+        format!(
+            "the simulation of {}D {} mg, seed {} (s_ff {}, s_fw {}, s_fn {}, c {} m/s; store key {})",
+            c.scene.dim,
+            c.scene.mass_mg,
+            c.scene.seed,
+            c.surface.s_ff,
+            c.surface.s_fw,
+            c.surface.s_fn,
+            c.fluid.c,
+            Store::key(c)
+        )
+    }
+    fn run(&self) -> Self::Out {
+        simulate_config(&self.0)
+    }
+}
+
+/// Every mass run with every seed, handed to `run_all` as one batch of `(mass, seed)`: per
+/// mass, its runs in the order of `seeds` (which must not be empty).
 pub fn per_mass_and_seed(
     masses: &[f64],
     seeds: &[u64],
-    run: impl Fn(f64, u64) -> SimOutcome + Sync,
+    run_all: impl FnOnce(&[(f64, u64)]) -> Vec<SimOutcome>,
 ) -> Vec<(f64, Vec<SimOutcome>)> {
     assert!(!seeds.is_empty(), "at least one seed");
     let jobs: Vec<(f64, u64)> = masses
         .iter()
         .flat_map(|&m| seeds.iter().map(move |&s| (m, s)))
         .collect();
-    let runs: Vec<SimOutcome> = jobs.par_iter().map(|&(m, s)| run(m, s)).collect();
+    let runs = run_all(&jobs);
+    assert_eq!(runs.len(), jobs.len(), "one outcome per run");
     masses
         .iter()
         .zip(runs.chunks(seeds.len()))
@@ -317,7 +393,9 @@ impl SphSimulator {
         masses: &[f64],
         obs: &[Observation],
     ) -> Option<SeedScatter> {
-        let each = per_mass_and_seed(masses, &self.seeds, |m, s| self.simulate_seed(p, m, s));
+        let each = per_mass_and_seed(masses, &self.seeds, |runs| {
+            self.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
+        });
         SeedScatter::from_outcomes(&self.seeds, &each, obs)
     }
 }
@@ -416,12 +494,7 @@ impl Problem<'_> {
         }
         let p = self.settings.space.to_physical(u, &self.settings.start);
         let t0 = Instant::now();
-        let outcomes: Vec<SimOutcome> = self
-            .settings
-            .masses
-            .par_iter()
-            .map(|&m| self.sim.simulate(&p, m))
-            .collect();
+        let outcomes = self.sim.simulate_masses(&p, &self.settings.masses);
         let objective = objective::evaluate(&outcomes, self.obs);
         // a step outside the unit cube is evaluated at its clamped point, plus a slope back in
         let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();

@@ -34,7 +34,7 @@ pub struct BenchArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
-    opts: ConfigArgs,
+    pub opts: ConfigArgs,
 }
 
 pub fn bench(a: BenchArgs) -> ExitCode {

@@ -4,6 +4,8 @@ mod bench;
 mod regress;
 mod stress;
 mod validate;
+#[cfg(feature = "mpi")]
+mod worker;
 
 use clap::{Parser, Subcommand};
 use dropcal::calibrate;
@@ -58,6 +60,22 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Run time against error: the droplet at several resolutions and time steps.
     Bench(bench::BenchArgs),
+}
+
+impl Command {
+    /// The command's `--threads`, if it has the option and it was given.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    fn threads(&self) -> Option<usize> {
+        match self {
+            Command::Simulate(a) => a.opts.threads,
+            Command::Calibrate(a) => a.opts.threads,
+            Command::Regress(a) => a.threads,
+            Command::Stress(a) => a.opts.threads,
+            Command::Validate(a) => a.opts.threads,
+            Command::Bench(a) => a.opts.threads,
+            Command::Measure(_) | Command::Report(_) => None,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -198,7 +216,35 @@ struct SimulateArgs {
 }
 
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // under `mpirun -np N` every rank but 0 only serves the farm's tasks; rank 0 runs the
+    // command and, when `_farm` drops at its end, stops them
+    #[cfg(feature = "mpi")]
+    let _farm = {
+        use dropcal::farm::mpi;
+        match mpi::start() {
+            Err(e) => return input_error(e),
+            Ok(mpi::Start::Worker(w)) => {
+                let threads = Cli::try_parse().ok().and_then(|c| c.command.threads());
+                return match thread_pool(threads) {
+                    Ok(pool) => {
+                        pool.install(|| mpi::serve(&w, &worker::dispatch));
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => input_error(e),
+                };
+            }
+            Ok(other) => other,
+        }
+    };
+    // an error here returns (clap's message and exit code) rather than exiting, so the MPI
+    // workers are stopped
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(e.exit_code() as u8);
+        }
+    };
     match cli.command {
         Command::Simulate(a) => simulate(a),
         Command::Measure(a) => measure(a),

@@ -38,7 +38,7 @@ pub struct RegressArgs {
     data: PathBuf,
     /// worker threads (default: all cores); results do not depend on it
     #[arg(long)]
-    threads: Option<usize>,
+    pub threads: Option<usize>,
 }
 
 pub fn regress(a: RegressArgs) -> ExitCode {

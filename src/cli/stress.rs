@@ -24,7 +24,7 @@ pub struct StressArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
-    opts: ConfigArgs,
+    pub opts: ConfigArgs,
 }
 
 pub fn stress(a: StressArgs) -> ExitCode {

@@ -20,7 +20,7 @@ pub struct ValidateArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
-    opts: ConfigArgs,
+    pub opts: ConfigArgs,
 }
 
 pub fn validate(a: ValidateArgs) -> ExitCode {

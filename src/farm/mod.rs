@@ -1,0 +1,131 @@
+//! The farm: independent tasks (simulations, stress runs, validation drops) run in parallel on
+//! this machine's threads, or, in a build with the `mpi` feature started under `mpirun -np N`,
+//! spread over N ranks with rank 0 taking its share.
+//!
+//! A task is a [`Work`]: serialisable in and out, so it can travel to another process, and
+//! deterministic, so where it runs does not change its answer. [`map`] answers the tasks in
+//! their order whatever ran them, and calls `on_each` on the calling process as each answer
+//! arrives (the calibration's store writes each finished simulation there, so a job that ends
+//! early keeps all that finished). The workers' side is a table from [`Work::KIND`] to
+//! [`answer`], kept with the jobs that define the kinds (the command line's `worker` module).
+
+#[cfg(feature = "mpi")]
+pub mod mpi;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+/// One independent task a farm can run on any rank.
+pub trait Work: Serialize + DeserializeOwned + Sync {
+    /// Its answer.
+    type Out: Serialize + DeserializeOwned + Send;
+    /// The name a worker dispatches on (unique among the kinds).
+    const KIND: &'static str;
+    /// The task in words, for a message about it (which simulation panicked).
+    fn label(&self) -> String;
+    /// Do it.
+    fn run(&self) -> Self::Out;
+}
+
+/// Every task's answer, in order: over MPI ranks when the process is rank 0 of several (see
+/// [`mpi`]), else in parallel on the current thread pool. `on_each(i, answer)` runs on this
+/// process for every answer as it arrives.
+pub fn map<W: Work>(tasks: &[W], on_each: impl Fn(usize, &W::Out) + Sync) -> Vec<W::Out> {
+    #[cfg(feature = "mpi")]
+    if let Some(out) = mpi::map(tasks, &on_each) {
+        return out;
+    }
+    local(tasks, &on_each)
+}
+
+/// [`map`] on this process's threads. A task that panics is named on stderr before the panic
+/// goes on (the answers that arrived before it have had their `on_each`).
+pub fn local<W: Work>(tasks: &[W], on_each: &(dyn Fn(usize, &W::Out) + Sync)) -> Vec<W::Out> {
+    tasks
+        .par_iter()
+        .enumerate()
+        .map(|(i, t)| match run_caught(t) {
+            Ok(o) => {
+                on_each(i, &o);
+                o
+            }
+            Err(msg) => {
+                eprintln!("error: {} panicked: {msg}", t.label());
+                panic!("{} panicked: {msg}", t.label())
+            }
+        })
+        .collect()
+}
+
+/// Run a task, a panic turned into its message.
+pub fn run_caught<W: Work>(t: &W) -> Result<W::Out, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| t.run())).map_err(|p| {
+        p.downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".into())
+    })
+}
+
+/// The worker's side of one task: decode `body` as a `W`, run it, encode its answer (`Err` with
+/// the message when it does not decode or panics).
+pub fn answer<W: Work>(body: &[u8]) -> Result<Vec<u8>, String> {
+    let t: W = serde_json::from_slice(body).map_err(|e| format!("{}: bad task: {e}", W::KIND))?;
+    let out = run_caught(&t).map_err(|m| format!("{} panicked: {m}", t.label()))?;
+    Ok(serde_json::to_vec(&out).expect("an answer serialises"))
+}
+
+/// How many processes share the work (1 without MPI).
+pub fn ranks() -> usize {
+    #[cfg(feature = "mpi")]
+    if let Some(n) = mpi::ranks() {
+        return n;
+    }
+    1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+    use std::sync::Mutex;
+
+    #[derive(Serialize, Deserialize)]
+    struct Square(u64);
+    impl Work for Square {
+        type Out = u64;
+        const KIND: &'static str = "square";
+        fn label(&self) -> String {
+            format!("square of {}", self.0)
+        }
+        fn run(&self) -> u64 {
+            assert!(self.0 != 1013, "unlucky");
+            self.0 * self.0
+        }
+    }
+
+    #[test]
+    fn answers_come_in_task_order_and_each_is_seen_once() {
+        let tasks: Vec<Square> = (0..50).map(Square).collect();
+        let seen = Mutex::new(Vec::new());
+        let out = map(&tasks, |i, o| seen.lock().unwrap().push((i, *o)));
+        assert_eq!(out, (0..50).map(|i| i * i).collect::<Vec<u64>>());
+        let mut seen = seen.into_inner().unwrap();
+        seen.sort();
+        assert_eq!(
+            seen,
+            (0..50).map(|i| (i as usize, i * i)).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn a_worker_answers_in_json_and_names_a_panicking_task() {
+        let ok = answer::<Square>(b"7").unwrap();
+        assert_eq!(serde_json::from_slice::<u64>(&ok).unwrap(), 49);
+        let bad = answer::<Square>(b"1013").unwrap_err();
+        assert!(bad.contains("square of 1013 panicked: unlucky"), "{bad}");
+        let garbled = answer::<Square>(b"\"x\"").unwrap_err();
+        assert!(garbled.starts_with("square: bad task"), "{garbled}");
+    }
+}
