@@ -18,13 +18,13 @@ use crate::output::write_atomic;
 use crate::run;
 use crate::sph::integrate;
 use crate::validate::{ff_profile, kirkwood_buff_sigma};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// One benchmark point.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Point {
-    pub sweep: &'static str,
+    pub sweep: String,
     /// Δx relative to the base configuration's
     pub spacing_factor: f64,
     /// h/Δx; None: the base's
@@ -47,7 +47,7 @@ pub fn cohesion_keeping_sound_speed(c: f64, spacing_factor: f64) -> f64 {
 }
 
 /// Its outcome.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BenchRow {
     pub sweep: String,
     pub spacing_factor: f64,
@@ -80,8 +80,8 @@ pub struct BenchRow {
 /// wider than the base's at the base spacing, and Δt at 0.4, 0.8 and 1.2 CFL and adaptive at
 /// the base spacing.
 pub fn plan(quick: bool, base: &Config) -> Vec<Point> {
-    let p = |sweep, spacing_factor, h_over_dx, dt_factor| Point {
-        sweep,
+    let p = |sweep: &str, spacing_factor, h_over_dx, dt_factor| Point {
+        sweep: sweep.to_string(),
         spacing_factor,
         h_over_dx,
         dt_factor,
@@ -125,7 +125,7 @@ pub fn convergence_plan(seeds: u64) -> Vec<Point> {
         .iter()
         .flat_map(|&f| {
             (1..=seeds).map(move |seed| Point {
-                sweep: "convergence",
+                sweep: "convergence".into(),
                 spacing_factor: f,
                 h_over_dx: None,
                 dt_factor: Some(0.8),
@@ -357,9 +357,40 @@ pub fn lattice_kernel_sum(
     sum
 }
 
-/// Run every point one after the other, each with all the threads (so wall times compare).
+/// One benchmark point as a farm task ([`run_point`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BenchTask {
+    pub base: Config,
+    pub point: Point,
+    pub obs: Vec<Observation>,
+}
+
+impl crate::farm::Work for BenchTask {
+    type Out = BenchRow;
+    const KIND: &'static str = "bench";
+    fn label(&self) -> String {
+        format!(
+            "the bench point {} ×{} Δx, seed {:?}",
+            self.point.sweep, self.point.spacing_factor, self.point.seed
+        )
+    }
+    fn run(&self) -> BenchRow {
+        run_point(&self.base, &self.point, &self.obs)
+    }
+}
+
+/// Run every point one after the other, each with all the threads (so wall times compare;
+/// over MPI each rank runs one at a time).
 pub fn run_all(base: &Config, points: &[Point], obs: &[Observation]) -> Vec<BenchRow> {
-    let mut rows: Vec<BenchRow> = points.iter().map(|p| run_point(base, p, obs)).collect();
+    let tasks: Vec<BenchTask> = points
+        .iter()
+        .map(|p| BenchTask {
+            base: base.clone(),
+            point: p.clone(),
+            obs: obs.to_vec(),
+        })
+        .collect();
+    let mut rows: Vec<BenchRow> = crate::farm::map_one_at_a_time(&tasks, |_, _| {});
     // the finest stable run of the spacing sweep is the reference
     let finest = rows
         .iter()
@@ -391,7 +422,7 @@ pub fn run_all(base: &Config, points: &[Point], obs: &[Observation]) -> Vec<Benc
 fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
     let cfg = configure(base, pt);
     let blank = |c: &Config, wall: f64| BenchRow {
-        sweep: pt.sweep.to_string(),
+        sweep: pt.sweep.clone(),
         spacing_factor: pt.spacing_factor,
         h_over_dx: c.sph.h / c.dx(),
         seed: c.scene.seed,
@@ -548,7 +579,7 @@ mod tests {
         for dim in [2, 3] {
             let base = Config::defaults(dim).unwrap();
             let pt = Point {
-                sweep: "spacing",
+                sweep: "spacing".into(),
                 spacing_factor: 0.8,
                 h_over_dx: None,
                 dt_factor: Some(0.8),
@@ -572,7 +603,7 @@ mod tests {
             let wide = configure(
                 &base,
                 &Point {
-                    sweep: "support",
+                    sweep: "support".into(),
                     spacing_factor: 1.0,
                     h_over_dx: Some(2.5),
                     dt_factor: Some(0.8),

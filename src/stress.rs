@@ -10,14 +10,13 @@ use crate::config::Config;
 use crate::output::write_atomic;
 use crate::run::{self, Sample};
 use crate::sph::integrate;
-use rayon::prelude::*;
-use serde::Serialize;
-use std::path::Path;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 
 /// One run of a sweep: a label and its `--set` overrides on top of the base configuration.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StressRun {
-    pub sweep: &'static str,
+    pub sweep: String,
     pub label: String,
     pub sets: Vec<String>,
     /// the time step as a multiple of the acoustic CFL limit 0.25·h/c (None: the base Δt)
@@ -25,7 +24,7 @@ pub struct StressRun {
 }
 
 /// How a stress run ended.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StressOutcome {
     pub sweep: String,
     pub label: String,
@@ -51,6 +50,7 @@ pub struct StressOutcome {
     pub time_s: Option<f64>,
     pub detail: Option<String>,
     pub steps: u64,
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub max_compression: f64,
     /// largest kinetic energy of the last quarter over the largest of the first half (runs
     /// without gravity only)
@@ -99,8 +99,8 @@ pub const ENERGY_MIN_T_S: f64 = 0.05;
 /// The sweeps: `quick` is a small subset with short runs (seconds each in 2D).
 pub fn plan(dim: usize, quick: bool) -> Vec<StressRun> {
     let mut runs = Vec::new();
-    let r = |sweep, label: String, sets: Vec<String>, dt_factor| StressRun {
-        sweep,
+    let r = |sweep: &str, label: String, sets: Vec<String>, dt_factor| StressRun {
+        sweep: sweep.to_string(),
         label,
         sets,
         dt_factor,
@@ -326,7 +326,7 @@ fn outcome(
         None => (None, None, None, None),
     };
     StressOutcome {
-        sweep: r.sweep.to_string(),
+        sweep: r.sweep.clone(),
         label: r.label.clone(),
         dim: cfg.scene.dim,
         mass_mg: cfg.scene.mass_mg,
@@ -358,16 +358,48 @@ fn outcome(
     }
 }
 
-/// Run every planned case, in parallel, in plan order.
+/// One stress case as a farm task ([`run_one`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StressTask {
+    pub base_sets: Vec<String>,
+    pub base_file: Option<PathBuf>,
+    pub dim: usize,
+    pub run: StressRun,
+}
+
+impl crate::farm::Work for StressTask {
+    type Out = StressOutcome;
+    const KIND: &'static str = "stress";
+    fn label(&self) -> String {
+        format!("the stress run {} / {}", self.run.sweep, self.run.label)
+    }
+    fn run(&self) -> StressOutcome {
+        run_one(
+            &self.base_sets,
+            self.base_file.as_deref(),
+            self.dim,
+            &self.run,
+        )
+    }
+}
+
+/// Run every planned case on the farm (in parallel), in plan order.
 pub fn run_all(
     base_sets: &[String],
     base_file: Option<&Path>,
     dim: usize,
     runs: &[StressRun],
 ) -> Vec<StressOutcome> {
-    runs.par_iter()
-        .map(|r| run_one(base_sets, base_file, dim, r))
-        .collect()
+    let tasks: Vec<StressTask> = runs
+        .iter()
+        .map(|r| StressTask {
+            base_sets: base_sets.to_vec(),
+            base_file: base_file.map(Path::to_path_buf),
+            dim,
+            run: r.clone(),
+        })
+        .collect();
+    crate::farm::map(&tasks, |_, _| {})
 }
 
 /// The table as CSV.

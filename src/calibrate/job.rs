@@ -132,6 +132,8 @@ pub fn run(
     };
     let store = Store::open(&out.join("store")).map_err(|e| format!("{}: {e}", out.display()))?;
     let stored_before = store.len();
+    // over MPI, which simulation each rank is running (for a post-mortem when one dies)
+    crate::farm::journal_to(&out.join("farm.txt"));
     let sim = SphSimulator {
         base: base.clone(),
         store,

@@ -248,7 +248,7 @@ impl farm::Work for SimTask {
     fn label(&self) -> String {
         let c = &self.0;
         format!(
-            "the simulation of {}D {} mg, seed {} (s_ff {}, s_fw {}, s_fn {}, c {} m/s; store key {})",
+            "the simulation of {}D {} mg, seed {} (s_ff {:.4e}, s_fw {:.4e}, s_fn {:.4e}, c {:.2} m/s; store key {})",
             c.scene.dim,
             c.scene.mass_mg,
             c.scene.seed,

@@ -481,6 +481,13 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         validate: a.validate,
         fresh_seeds: a.fresh_seeds,
     };
+    if dropcal::farm::ranks() > 1 {
+        eprintln!(
+            "simulations farmed over {} MPI ranks; which one each rank runs: {}",
+            dropcal::farm::ranks(),
+            out.join("farm.txt").display()
+        );
+    }
     let bar = progress_bar_n(a.budget as u64);
     let mut progress = |p: &calibrate::job::Progress| {
         let (e, best) = (p.evaluation, p.best);

@@ -1,13 +1,20 @@
 //! The workers' side of the MPI farm: the table from each task kind to the job that runs it.
 //! Every kind a job hands to [`dropcal::farm::map`] has its line here.
 
+use dropcal::bench::BenchTask;
+use dropcal::calibrate::SimTask;
 use dropcal::farm::{Work, answer};
+use dropcal::stress::StressTask;
+use dropcal::validate::{EquilibriumTask, FreeDropTask};
 
 /// Run one task of kind `kind` (its JSON `body`) and answer it in JSON.
 pub fn dispatch(kind: &str, body: &[u8]) -> Result<Vec<u8>, String> {
-    use dropcal::calibrate::SimTask;
     match kind {
         SimTask::KIND => answer::<SimTask>(body),
+        StressTask::KIND => answer::<StressTask>(body),
+        BenchTask::KIND => answer::<BenchTask>(body),
+        EquilibriumTask::KIND => answer::<EquilibriumTask>(body),
+        FreeDropTask::KIND => answer::<FreeDropTask>(body),
         _ => Err(format!(
             "a task of unknown kind {kind:?} (ranks built from different sources?)"
         )),

@@ -58,9 +58,55 @@ pub fn local<W: Work>(tasks: &[W], on_each: &(dyn Fn(usize, &W::Out) + Sync)) ->
         .collect()
 }
 
+/// [`map`] for runs that must each have the whole process (benchmarks: their wall times
+/// compare): here one task at a time; over MPI every rank takes one at a time.
+pub fn map_one_at_a_time<W: Work>(
+    tasks: &[W],
+    on_each: impl Fn(usize, &W::Out) + Sync,
+) -> Vec<W::Out> {
+    #[cfg(feature = "mpi")]
+    if let Some(out) = mpi::map_with(tasks, &on_each, 1) {
+        return out;
+    }
+    tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| match run_caught(t) {
+            Ok(o) => {
+                on_each(i, &o);
+                o
+            }
+            Err(msg) => {
+                eprintln!("error: {} panicked: {msg}", t.label());
+                panic!("{} panicked: {msg}", t.label())
+            }
+        })
+        .collect()
+}
+
+/// Deserialise an `f64` that JSON wrote as `null` (serde_json's NaN) back as NaN: for the
+/// fields of an answer that may be NaN (`#[serde(deserialize_with = "farm::f64_or_nan")]`).
+pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// The fault-injection hook of the farm's tests: a task whose label contains the value of this
+/// environment variable panics instead of running (so the tests can show what a panicking
+/// simulation does to a job and that the same command resumes it).
+pub const PANIC_ON: &str = "DROPCAL_PANIC_ON";
+
 /// Run a task, a panic turned into its message.
 pub fn run_caught<W: Work>(t: &W) -> Result<W::Out, String> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| t.run())).map_err(|p| {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        if let Some(v) = std::env::var_os(PANIC_ON)
+            && t.label().contains(v.to_string_lossy().as_ref())
+        {
+            panic!("{PANIC_ON} matched");
+        }
+        t.run()
+    }))
+    .map_err(|p| {
         p.downcast_ref::<&str>()
             .map(|s| s.to_string())
             .or_else(|| p.downcast_ref::<String>().cloned())
@@ -74,6 +120,14 @@ pub fn answer<W: Work>(body: &[u8]) -> Result<Vec<u8>, String> {
     let t: W = serde_json::from_slice(body).map_err(|e| format!("{}: bad task: {e}", W::KIND))?;
     let out = run_caught(&t).map_err(|m| format!("{} panicked: {m}", t.label()))?;
     Ok(serde_json::to_vec(&out).expect("an answer serialises"))
+}
+
+/// Keep the table of which task each MPI rank is running in `path` (nothing without MPI).
+pub fn journal_to(path: &std::path::Path) {
+    #[cfg(feature = "mpi")]
+    mpi::journal_to(path);
+    #[cfg(not(feature = "mpi"))]
+    let _ = path;
 }
 
 /// How many processes share the work (1 without MPI).

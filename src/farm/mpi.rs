@@ -33,6 +33,27 @@ const STOP: i32 = 3;
 static RANKS: OnceLock<usize> = OnceLock::new();
 /// One [`map`] at a time talks to the workers; a second one at the same moment runs locally.
 static DISPATCH: Mutex<()> = Mutex::new(());
+/// Where rank 0 keeps the table of which task each rank is running ([`journal_to`]).
+static JOURNAL: Mutex<Option<std::path::PathBuf>> = Mutex::new(None);
+
+/// Keep the table of which task each worker rank is running in `path` (rewritten atomically
+/// at every hand-out and answer): when a rank dies, `mpirun` names the rank and this file the
+/// task it was running.
+pub fn journal_to(path: &std::path::Path) {
+    *JOURNAL.lock().expect("journal") = Some(path.to_path_buf());
+}
+
+fn write_journal(running: &[Option<String>]) {
+    let Some(path) = JOURNAL.lock().expect("journal").clone() else {
+        return;
+    };
+    let mut text = String::new();
+    for (r, t) in running.iter().enumerate().skip(1) {
+        text += &format!("rank {r}: {}\n", t.as_deref().unwrap_or("idle"));
+    }
+    // the table is a help for a post-mortem, never a reason to stop
+    let _ = crate::output::write_atomic(&path, text.as_bytes());
+}
 
 #[derive(Serialize, Deserialize)]
 struct Task {
@@ -164,31 +185,49 @@ pub(super) fn map<W: Work>(
     tasks: &[W],
     on_each: &(dyn Fn(usize, &W::Out) + Sync),
 ) -> Option<Vec<W::Out>> {
+    map_with(tasks, on_each, rayon::current_num_threads())
+}
+
+/// [`map`] with `local` of rank 0's threads taking tasks (each worker takes one at a time).
+pub(super) fn map_with<W: Work>(
+    tasks: &[W],
+    on_each: &(dyn Fn(usize, &W::Out) + Sync),
+    local: usize,
+) -> Option<Vec<W::Out>> {
     let ranks = ranks()?;
     let _talking = DISPATCH.try_lock().ok()?;
     let n = tasks.len();
     let next = AtomicUsize::new(0);
+    // the first failure: no task is handed out after it, those running finish (and are stored)
+    let failure: Mutex<Option<String>> = Mutex::new(None);
+    let fail = |who: &str, msg: String| {
+        let mut f = failure.lock().expect("failure");
+        if f.is_none() {
+            *f = Some(format!("on {who}: {msg}"));
+        }
+    };
     let take = || {
+        if failure.lock().expect("failure").is_some() {
+            return None;
+        }
         let i = next.fetch_add(1, Ordering::SeqCst);
         (i < n).then_some(i)
     };
     let answers: Vec<Mutex<Option<W::Out>>> = (0..n).map(|_| Mutex::new(None)).collect();
-    let failed = |who: &str, msg: &str| -> ! {
-        let done = answers
-            .iter()
-            .filter(|a| a.lock().map(|a| a.is_some()).unwrap_or(false))
-            .count();
-        eprintln!(
-            "error: on {who}: {msg}\n  {done} of these {n} tasks had finished (their results are \
-             stored); the same command resumes"
-        );
-        SimpleCommunicator::world().abort(3)
+    let keep = |i: usize, out: W::Out| {
+        on_each(i, &out);
+        *answers[i].lock().expect("answer") = Some(out);
     };
     std::thread::scope(|s| {
         // the dispatcher: keeps every worker busy with the next task, collects answers
         s.spawn(|| {
             let world = SimpleCommunicator::world();
-            let mut busy = vec![None; ranks];
+            let mut busy: Vec<Option<usize>> = vec![None; ranks];
+            let journal = |busy: &[Option<usize>]| {
+                let running: Vec<Option<String>> =
+                    busy.iter().map(|b| b.map(|i| tasks[i].label())).collect();
+                write_journal(&running);
+            };
             let send = |r: usize, i: usize| {
                 let t = Task {
                     index: i,
@@ -206,6 +245,7 @@ pub(super) fn map<W: Work>(
                     *b = Some(i);
                 }
             }
+            journal(&busy);
             while busy.iter().any(|b| b.is_some()) {
                 let Some(probed) = world.any_process().immediate_matched_probe_with_tag(ANSWER)
                 else {
@@ -215,46 +255,54 @@ pub(super) fn map<W: Work>(
                 let (bytes, status) = probed.matched_receive_vec::<u8>();
                 let r = status.source_rank() as usize;
                 let who = format!("rank {r}");
-                let a: Answer = serde_json::from_slice(&bytes).unwrap_or_else(|e| {
-                    failed(&who, &format!("an answer that does not decode: {e}"))
-                });
-                let body = a.answer.unwrap_or_else(|m| failed(&who, &m));
-                let out: W::Out = serde_json::from_str(&body).unwrap_or_else(|e| {
-                    failed(
-                        &who,
-                        &format!(
-                            "{}: an answer that does not decode: {e}",
-                            tasks[a.index].label()
+                let i = busy[r]
+                    .take()
+                    .expect("a rank answers the task it was given");
+                match serde_json::from_slice::<Answer>(&bytes) {
+                    Err(e) => fail(&who, format!("an answer that does not decode: {e}")),
+                    Ok(Answer { answer: Err(m), .. }) => fail(&who, m),
+                    Ok(Answer {
+                        answer: Ok(body), ..
+                    }) => match serde_json::from_str::<W::Out>(&body) {
+                        Ok(out) => keep(i, out),
+                        Err(e) => fail(
+                            &who,
+                            format!("{}: an answer that does not decode: {e}", tasks[i].label()),
                         ),
-                    )
-                });
-                on_each(a.index, &out);
-                *answers[a.index].lock().expect("answer") = Some(out);
+                    },
+                }
                 busy[r] = take();
                 if let Some(i) = busy[r] {
                     send(r, i);
                 }
+                journal(&busy);
             }
         });
         // rank 0's own threads take from the same queue
         rayon::scope(|rs| {
-            for _ in 0..rayon::current_num_threads() {
+            for _ in 0..local.max(1) {
                 rs.spawn(|_| {
                     while let Some(i) = take() {
                         match super::run_caught(&tasks[i]) {
-                            Ok(out) => {
-                                on_each(i, &out);
-                                *answers[i].lock().expect("answer") = Some(out);
-                            }
-                            Err(m) => {
-                                failed("rank 0", &format!("{} panicked: {m}", tasks[i].label()))
-                            }
+                            Ok(out) => keep(i, out),
+                            Err(m) => fail("rank 0", format!("{} panicked: {m}", tasks[i].label())),
                         }
                     }
                 });
             }
         });
     });
+    if let Some(msg) = failure.into_inner().expect("failure") {
+        let done = answers
+            .iter()
+            .filter(|a| a.lock().map(|a| a.is_some()).unwrap_or(false))
+            .count();
+        eprintln!(
+            "error: {msg}\n  {done} of the {n} tasks of this batch finished (a calibration keeps \
+             them in its store); the same command resumes"
+        );
+        SimpleCommunicator::world().abort(3)
+    }
     Some(
         answers
             .into_iter()

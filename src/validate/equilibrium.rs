@@ -3,12 +3,14 @@
 use super::*;
 
 /// One equilibrium-angle run.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Equilibrium {
     pub ratio: f64,
     pub predicted_deg: f64,
     /// the mean of both contact angles over the last quarter, and its spread
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub measured_deg: f64,
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub spread_deg: f64,
     pub stable: bool,
 }
@@ -29,8 +31,8 @@ pub fn young_angle_deg(cfg: &Config) -> f64 {
 pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> Vec<Equilibrium> {
     let k = if base.scene.dim == 3 { 4 } else { 3 };
     let moments = profile_moment(ff_profile(base), k) / profile_moment(fw_profile(base), k);
-    ratios
-        .par_iter()
+    let tasks: Vec<EquilibriumTask> = ratios
+        .iter()
         .map(|&r| {
             let mut c = base.clone();
             c.scene.mass_mg = mass_mg;
@@ -45,31 +47,55 @@ pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> V
             c.surface.s_fn = s;
             c.run.t_end = t_end;
             c.measure.angle_window = 0.25;
-            let predicted = young_angle_deg(&c);
-            let res = run::simulate_any(&c, false).map(|x| x.summary);
-            match res {
-                Ok(s) if s.stable => {
-                    let (a, b) = (s.receding_deg, s.advancing_deg);
-                    let m = match (a, b) {
-                        (Some(a), Some(b)) => ((a + b) / 2.0, (a - b).abs() / 2.0),
-                        _ => (f64::NAN, f64::NAN),
-                    };
-                    Equilibrium {
-                        ratio: r,
-                        predicted_deg: predicted,
-                        measured_deg: m.0,
-                        spread_deg: m.1,
-                        stable: true,
-                    }
-                }
-                _ => Equilibrium {
+            EquilibriumTask { cfg: c, ratio: r }
+        })
+        .collect();
+    crate::farm::map(&tasks, |_, _| {})
+}
+
+/// One equilibrium run as a farm task: the drop of `cfg` (gravity off, s_fn = s_fw) at the
+/// effective strength ratio `ratio`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EquilibriumTask {
+    pub cfg: Config,
+    pub ratio: f64,
+}
+
+impl crate::farm::Work for EquilibriumTask {
+    type Out = Equilibrium;
+    const KIND: &'static str = "validate-equilibrium";
+    fn label(&self) -> String {
+        format!(
+            "the equilibrium run at ratio {} ({}D {} mg)",
+            self.ratio, self.cfg.scene.dim, self.cfg.scene.mass_mg
+        )
+    }
+    fn run(&self) -> Equilibrium {
+        let (c, r) = (&self.cfg, self.ratio);
+        let predicted = young_angle_deg(c);
+        let res = run::simulate_any(c, false).map(|x| x.summary);
+        match res {
+            Ok(s) if s.stable => {
+                let (a, b) = (s.receding_deg, s.advancing_deg);
+                let m = match (a, b) {
+                    (Some(a), Some(b)) => ((a + b) / 2.0, (a - b).abs() / 2.0),
+                    _ => (f64::NAN, f64::NAN),
+                };
+                Equilibrium {
                     ratio: r,
                     predicted_deg: predicted,
-                    measured_deg: f64::NAN,
-                    spread_deg: f64::NAN,
-                    stable: false,
-                },
+                    measured_deg: m.0,
+                    spread_deg: m.1,
+                    stable: true,
+                }
             }
-        })
-        .collect()
+            _ => Equilibrium {
+                ratio: r,
+                predicted_deg: predicted,
+                measured_deg: f64::NAN,
+                spread_deg: f64::NAN,
+                stable: false,
+            },
+        }
+    }
 }

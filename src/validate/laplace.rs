@@ -87,17 +87,20 @@ pub fn oscillation(t: &[f64], y: &[f64]) -> Option<(f64, f64, usize)> {
 }
 
 /// One free drop: its radius and time-averaged centre pressures.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FreeDrop {
     pub mass_mg: f64,
     pub n_fluid: usize,
     /// equivalent radius from the particle volume N·m/ρ₀ (m)
     pub radius_m: f64,
     /// equation-of-state pressure within R/2 of the centre (Pa)
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub p_eos_pa: f64,
     /// the mechanical pressure P + P_pair there (Pa)
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub p_mech_pa: f64,
     /// mean ρ/ρ₀ − 1 within R/2 of the centre
+    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub centre_density_error: f64,
     pub stable: bool,
 }
@@ -183,6 +186,31 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> (f64, f64
     (pe, pm, de)
 }
 
+/// One free drop as a farm task ([`free_drop`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FreeDropTask {
+    pub base: Config,
+    pub mass_mg: f64,
+    pub t_end: f64,
+}
+
+impl crate::farm::Work for FreeDropTask {
+    type Out = Result<FreeDrop, String>;
+    const KIND: &'static str = "validate-free-drop";
+    fn label(&self) -> String {
+        format!(
+            "the free drop of {}D {} mg",
+            self.base.scene.dim, self.mass_mg
+        )
+    }
+    fn run(&self) -> Self::Out {
+        match self.base.scene.dim {
+            2 => free_drop::<2>(&self.base, self.mass_mg, self.t_end),
+            _ => free_drop::<3>(&self.base, self.mass_mg, self.t_end),
+        }
+    }
+}
+
 /// The Laplace check's result.
 #[derive(Clone, Debug, Serialize)]
 pub struct Laplace {
@@ -211,12 +239,16 @@ pub fn s_ff_si(cfg: &Config) -> Option<f64> {
 /// pressures against 1/R.
 pub fn laplace(base: &Config, masses: &[f64], t_end: f64) -> Result<Laplace, String> {
     let dim = base.scene.dim;
-    let drops: Vec<FreeDrop> = masses
-        .par_iter()
-        .map(|&m| match dim {
-            2 => free_drop::<2>(base, m, t_end),
-            _ => free_drop::<3>(base, m, t_end),
+    let tasks: Vec<FreeDropTask> = masses
+        .iter()
+        .map(|&mass_mg| FreeDropTask {
+            base: base.clone(),
+            mass_mg,
+            t_end,
         })
+        .collect();
+    let drops: Vec<FreeDrop> = crate::farm::map(&tasks, |_, _| {})
+        .into_iter()
         .collect::<Result<_, _>>()?;
     let ok: Vec<&FreeDrop> = drops
         .iter()

@@ -36,8 +36,7 @@ use crate::sph::pairwise::PairProfile;
 use crate::sph::sim::Simulation;
 use crate::sph::vector::Vector;
 use crate::status::fit_line;
-use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 mod equilibrium;
 mod judge;

@@ -3,6 +3,8 @@
 
 mod calibrate_job;
 mod cli;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod props;
 mod regress;
 mod solver;

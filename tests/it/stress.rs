@@ -4,7 +4,7 @@ use dropcal::stress::{self, StressRun};
 
 fn run(dim: usize, sets: &[&str], dt_factor: Option<f64>) -> stress::StressOutcome {
     let r = StressRun {
-        sweep: "test",
+        sweep: "test".into(),
         label: "test".into(),
         sets: sets.iter().map(|s| s.to_string()).collect(),
         dt_factor,
