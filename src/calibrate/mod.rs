@@ -262,6 +262,10 @@ impl farm::Work for SimTask {
     fn run(&self) -> Self::Out {
         simulate_config(&self.0)
     }
+    /// particles × simulated time: a 30 mg run costs about three 10 mg ones
+    fn cost(&self) -> f64 {
+        self.0.scene.mass_mg * self.0.run.t_end
+    }
 }
 
 /// Every mass run with every seed, handed to `run_all` as one batch of `(mass, seed)`: per

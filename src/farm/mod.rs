@@ -26,6 +26,11 @@ pub trait Work: Serialize + DeserializeOwned + Sync {
     fn label(&self) -> String;
     /// Do it.
     fn run(&self) -> Self::Out;
+    /// Its expected cost relative to the other tasks of a batch: over MPI the costliest are
+    /// handed out first (longest first keeps the batch's makespan short); answers keep task order.
+    fn cost(&self) -> f64 {
+        1.0
+    }
 }
 
 /// Every task's answer, in order: over MPI ranks when the process is rank 0 of several (see

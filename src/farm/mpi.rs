@@ -197,6 +197,9 @@ pub(super) fn map_with<W: Work>(
     let ranks = ranks()?;
     let _talking = DISPATCH.try_lock().ok()?;
     let n = tasks.len();
+    // the costliest first (stable: equal costs in task order)
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| tasks[b].cost().total_cmp(&tasks[a].cost()));
     let next = AtomicUsize::new(0);
     // the first failure: no task is handed out after it, those running finish (and are stored)
     let failure: Mutex<Option<String>> = Mutex::new(None);
@@ -210,8 +213,8 @@ pub(super) fn map_with<W: Work>(
         if failure.lock().expect("failure").is_some() {
             return None;
         }
-        let i = next.fetch_add(1, Ordering::SeqCst);
-        (i < n).then_some(i)
+        let k = next.fetch_add(1, Ordering::SeqCst);
+        (k < n).then(|| order[k])
     };
     let answers: Vec<Mutex<Option<W::Out>>> = (0..n).map(|_| Mutex::new(None)).collect();
     let keep = |i: usize, out: W::Out| {
