@@ -489,15 +489,35 @@ impl Config {
         file: Option<&Path>,
         sets: &[String],
     ) -> Result<Self, ConfigError> {
-        let file_table = match file {
+        let text = match file {
             Some(path) => {
                 let p = path.display().to_string();
                 let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
                     path: p.clone(),
                     source: e,
                 })?;
-                let t: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
-                    path: p,
+                Some((p, text))
+            }
+            None => None,
+        };
+        Self::resolve_text(
+            dim,
+            text.as_ref().map(|(p, t)| (p.as_str(), t.as_str())),
+            sets,
+        )
+    }
+
+    /// [`Config::resolve`] with the file already read: `(its name, its text)` (a farm task
+    /// carries the text, so a rank on another machine needs no copy of the file).
+    pub fn resolve_text(
+        dim: Option<usize>,
+        file: Option<(&str, &str)>,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
+        let file_table = match file {
+            Some((p, text)) => {
+                let t: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse {
+                    path: p.to_string(),
                     msg: e.message().to_string(),
                 })?;
                 Some(t)

@@ -11,7 +11,7 @@ use crate::output::write_atomic;
 use crate::run::{self, Sample};
 use crate::sph::integrate;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One run of a sweep: a label and its `--set` overrides on top of the base configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -207,17 +207,18 @@ pub fn plan(dim: usize, quick: bool) -> Vec<StressRun> {
     runs
 }
 
-/// Run one stress case on top of `base` (whose `run.t_end` is the sweep's run length).
+/// Run one stress case on top of `base_sets` over the base file `(its name, its text)` (whose
+/// `run.t_end` is the sweep's run length).
 pub fn run_one(
     base_sets: &[String],
-    base_file: Option<&Path>,
+    base_file: Option<(&str, &str)>,
     dim: usize,
     r: &StressRun,
 ) -> StressOutcome {
     let started = std::time::Instant::now();
     let mut sets: Vec<String> = base_sets.to_vec();
     sets.extend(r.sets.iter().cloned());
-    let cfg = Config::resolve(Some(dim), base_file, &sets).and_then(|mut c| {
+    let cfg = Config::resolve_text(Some(dim), base_file, &sets).and_then(|mut c| {
         if let Some(f) = r.dt_factor {
             c.sph.dt = f * integrate::dt_sound(c.sph.h, c.fluid.c, 0.25);
             c.validate()?;
@@ -362,7 +363,8 @@ fn outcome(
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StressTask {
     pub base_sets: Vec<String>,
-    pub base_file: Option<PathBuf>,
+    /// the base configuration file: its name and text
+    pub base_file: Option<(String, String)>,
     pub dim: usize,
     pub run: StressRun,
 }
@@ -374,32 +376,39 @@ impl crate::farm::Work for StressTask {
         format!("the stress run {} / {}", self.run.sweep, self.run.label)
     }
     fn run(&self) -> StressOutcome {
-        run_one(
-            &self.base_sets,
-            self.base_file.as_deref(),
-            self.dim,
-            &self.run,
-        )
+        let file = self
+            .base_file
+            .as_ref()
+            .map(|(n, t)| (n.as_str(), t.as_str()));
+        run_one(&self.base_sets, file, self.dim, &self.run)
     }
 }
 
-/// Run every planned case on the farm (in parallel), in plan order.
+/// Run every planned case on the farm (in parallel), in plan order; the base file is read here
+/// once (an error if it cannot be).
 pub fn run_all(
     base_sets: &[String],
     base_file: Option<&Path>,
     dim: usize,
     runs: &[StressRun],
-) -> Vec<StressOutcome> {
+) -> Result<Vec<StressOutcome>, String> {
+    let file = match base_file {
+        Some(p) => Some((
+            p.display().to_string(),
+            std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+        )),
+        None => None,
+    };
     let tasks: Vec<StressTask> = runs
         .iter()
         .map(|r| StressTask {
             base_sets: base_sets.to_vec(),
-            base_file: base_file.map(Path::to_path_buf),
+            base_file: file.clone(),
             dim,
             run: r.clone(),
         })
         .collect();
-    crate::farm::map(&tasks, |_, _| {})
+    Ok(crate::farm::map(&tasks, |_, _| {}))
 }
 
 /// The table as CSV.

@@ -59,7 +59,10 @@ pub fn stress(a: StressArgs) -> ExitCode {
         runs.len()
     );
     let started = std::time::Instant::now();
-    let rows = pool.install(|| stress::run_all(&base, a.opts.config.as_deref(), dim, &runs));
+    let rows = match pool.install(|| stress::run_all(&base, a.opts.config.as_deref(), dim, &runs)) {
+        Ok(r) => r,
+        Err(e) => return input_error(e),
+    };
     let title = format!(
         "Stability, {dim}D {} mg{}",
         a.mass,
