@@ -60,6 +60,20 @@ pub struct SceneConfig {
     pub jitter: f64,
     /// seed of the jitter
     pub seed: u64,
+    /// the droplet's starting shape on the lattice: `block` (the thesis's rectangular block) or
+    /// `cap` (a half ball, in 2D a half disc, on the wall: no corners)
+    pub start: StartShape,
+}
+
+/// The droplet's starting shape (`scene.start`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartShape {
+    /// a rectangular block of lattice sites (thesis §4.1), its corners the first places a
+    /// summation density's surface deficit collapses
+    Block,
+    /// the lattice sites nearest the wall point at the drop's centre: a half ball on the wall
+    Cap,
 }
 
 /// The liquid.
@@ -248,6 +262,7 @@ impl Config {
                 dx_m: 0.0,
                 jitter: 0.05,
                 seed: 1,
+                start: StartShape::Block,
             },
             fluid: FluidConfig {
                 rho0: 1000.0,

@@ -1,5 +1,6 @@
 //! The droplet-on-wall scene: a rectangular block of fluid particles on a lattice of spacing
-//! Δx against a wall of fixed particles (thesis §4.1–4.2).
+//! Δx against a wall of fixed particles (thesis §4.1–4.2), or (`scene.start = "cap"`) the
+//! lattice sites of a half ball on the wall.
 //!
 //! Axes (SPEC conventions): axis 0 is the wall normal, the wall's liquid-side surface is the
 //! plane x = 0 with liquid at x > 0; the last axis is "up" (gravity points down it); in 3D
@@ -7,7 +8,7 @@
 //! wall's layers at x = −Δx/2, −3Δx/2, …, so the fluid–wall gap equals the lattice spacing.
 //! The block is centred on the origin laterally and vertically.
 
-use crate::config::{Config, ConfigError};
+use crate::config::{Config, ConfigError, StartShape};
 use crate::sph::sim::Limits;
 use crate::sph::vector::Vector;
 
@@ -112,6 +113,106 @@ impl SplitMix64 {
     }
 }
 
+/// A start's lattice sites (before jitter), its extent in sites per axis, the lattice's origin
+/// (a site's coordinate is origin + k·Δx) and its first and last site coordinates per axis.
+type Start<const D: usize> = (Vec<Vector<D>>, [usize; D], Vector<D>, Vector<D>, Vector<D>);
+
+/// The thesis's block: sides from [`block_sides`], its first layer at x = Δx/2, centred on the
+/// origin laterally and vertically, filled normal axis fastest and up axis slowest (so a
+/// partial top layer is the last).
+fn block<const D: usize>(n: usize, dx: f64) -> Start<D> {
+    let sides = block_sides::<D>(n);
+    // lattice coordinate of side index k along axis d: centred on 0, except the normal axis
+    let coord = |d: usize, k: usize| -> f64 {
+        if d == 0 {
+            (k as f64 + 0.5) * dx
+        } else {
+            (k as f64 - 0.5 * (sides[d] as f64 - 1.0)) * dx
+        }
+    };
+    let mut fluid = Vec::with_capacity(n);
+    let mut idx = [0usize; D];
+    'fill: loop {
+        let p: Vector<D> = std::array::from_fn(|d| coord(d, idx[d]));
+        fluid.push(p);
+        if fluid.len() == n {
+            break 'fill;
+        }
+        for d in 0..D {
+            idx[d] += 1;
+            if idx[d] < sides[d] {
+                break;
+            }
+            idx[d] = 0;
+        }
+    }
+    let origin = std::array::from_fn(|d| coord(d, 0));
+    let last = std::array::from_fn(|d| coord(d, sides[d] - 1));
+    (fluid, sides, origin, origin, last)
+}
+
+/// A half ball (half disc in 2D) on the wall: the `n` lattice sites (x = (k + ½)Δx, the other
+/// axes at whole multiples of Δx) nearest the wall point at the origin, ties in lattice order.
+/// It has no corners, where a block's summation density is lowest.
+fn cap<const D: usize>(n: usize, dx: f64) -> Start<D> {
+    // the radius in sites of a half ball of n sites, with room for the shell of ties
+    let r = if D == 3 {
+        (3.0 * n as f64 / (2.0 * std::f64::consts::PI)).cbrt()
+    } else {
+        (2.0 * n as f64 / std::f64::consts::PI).sqrt()
+    };
+    let m = r.ceil() as i64 + 2;
+    let mut sites: Vec<(i64, [i64; D])> = Vec::new();
+    let mut k = [0i64; D];
+    let ranges: [(i64, i64); D] = std::array::from_fn(|d| if d == 0 { (0, m) } else { (-m, m) });
+    for d in 0..D {
+        k[d] = ranges[d].0;
+    }
+    loop {
+        // squared distance from the origin in units of (Δx/2)²: x = 2k + 1, the rest 2k
+        let q: i64 = (0..D)
+            .map(|d| {
+                let c = if d == 0 { 2 * k[d] + 1 } else { 2 * k[d] };
+                c * c
+            })
+            .sum();
+        sites.push((q, k));
+        let mut d = 0;
+        loop {
+            if d == D {
+                break;
+            }
+            k[d] += 1;
+            if k[d] <= ranges[d].1 {
+                break;
+            }
+            k[d] = ranges[d].0;
+            d += 1;
+        }
+        if d == D {
+            break;
+        }
+    }
+    // nearest first; equal distances in the lattice order (up axis slowest, as a block fills)
+    sites.sort_by_key(|&(q, k)| (q, std::array::from_fn::<i64, D, _>(|d| k[D - 1 - d])));
+    sites.truncate(n);
+    let pos = |k: &[i64; D]| -> Vector<D> {
+        std::array::from_fn(|d| {
+            if d == 0 {
+                (k[d] as f64 + 0.5) * dx
+            } else {
+                k[d] as f64 * dx
+            }
+        })
+    };
+    let fluid: Vec<Vector<D>> = sites.iter().map(|(_, k)| pos(k)).collect();
+    let lo: [i64; D] = std::array::from_fn(|d| sites.iter().map(|s| s.1[d]).min().unwrap_or(0));
+    let hi: [i64; D] = std::array::from_fn(|d| sites.iter().map(|s| s.1[d]).max().unwrap_or(0));
+    let sides = std::array::from_fn(|d| (hi[d] - lo[d] + 1) as usize);
+    let origin = std::array::from_fn(|d| if d == 0 { 0.5 * dx } else { 0.0 });
+    (fluid, sides, origin, pos(&lo), pos(&hi))
+}
+
 /// Build the scene of a validated configuration.
 pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
     assert_eq!(cfg.scene.dim, D, "scene built for the wrong dimension");
@@ -133,34 +234,12 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             "scene: {n} particles is more than this tool handles (5e6)"
         )));
     }
-    let sides = block_sides::<D>(n);
-    // lattice coordinate of side index k along axis d: centred on 0, except the normal axis
-    let coord = |d: usize, k: usize| -> f64 {
-        if d == 0 {
-            (k as f64 + 0.5) * dx
-        } else {
-            (k as f64 - 0.5 * (sides[d] as f64 - 1.0)) * dx
-        }
+    let (mut fluid, sides, origin, first, last) = match cfg.scene.start {
+        StartShape::Block => block::<D>(n, dx),
+        StartShape::Cap => cap::<D>(n, dx),
     };
     let mut rng = SplitMix64(cfg.scene.seed);
     let jitter = cfg.scene.jitter * dx;
-    let mut fluid = Vec::with_capacity(n);
-    let mut idx = [0usize; D];
-    'fill: loop {
-        // fill order: normal axis fastest, up axis slowest, so a partial top layer is the last
-        let p: Vector<D> = std::array::from_fn(|d| coord(d, idx[d]));
-        fluid.push(p);
-        if fluid.len() == n {
-            break 'fill;
-        }
-        for d in 0..D {
-            idx[d] += 1;
-            if idx[d] < sides[d] {
-                break;
-            }
-            idx[d] = 0;
-        }
-    }
     if jitter > 0.0 {
         for p in &mut fluid {
             for x in p.iter_mut() {
@@ -174,18 +253,18 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
     let (wall, limits) = if w.enabled {
         // wall rows on the fluid's lattice, from below_m under the block to above_m over it
         let up = D - 1;
-        let k_of = |z: f64, d: usize| ((z - coord(d, 0)) / dx).round() as i64;
-        let z_lo = k_of(coord(up, 0) - w.below_m, up);
-        let z_hi = k_of(coord(up, sides[up] - 1) + w.above_m, up);
+        let k_of = |z: f64, d: usize| ((z - origin[d]) / dx).round() as i64;
+        let z_lo = k_of(first[up] - w.below_m, up);
+        let z_hi = k_of(last[up] + w.above_m, up);
         let (y_lo, y_hi) = if D == 3 {
             (
-                k_of(coord(1, 0) - w.lateral_margin_m, 1),
-                k_of(coord(1, sides[1] - 1) + w.lateral_margin_m, 1),
+                k_of(first[1] - w.lateral_margin_m, 1),
+                k_of(last[1] + w.lateral_margin_m, 1),
             )
         } else {
             (0, 0)
         };
-        let at = |d: usize, k: i64| coord(d, 0) + k as f64 * dx;
+        let at = |d: usize, k: i64| origin[d] + k as f64 * dx;
         let mut wall = Vec::new();
         for kz in z_lo..=z_hi {
             for ky in y_lo..=y_hi {
@@ -261,6 +340,56 @@ mod tests {
             particle_count(2, 12.5, 9.75693e-6),
             (97.0f64 * 12.5f64.powf(2.0 / 3.0)).round() as usize
         );
+    }
+
+    /// The cap start: the mass's particle count on distinct lattice sites in the liquid half,
+    /// a half ball (every site within its radius plus one spacing, and the sites of a shell
+    /// either all in or the last ones taken), and the wall still covering it.
+    fn cap_is_a_half_ball<const D: usize>(mass_mg: f64) {
+        let mut cfg = Config::defaults(D).unwrap();
+        cfg.scene.jitter = 0.0;
+        cfg.scene.mass_mg = mass_mg;
+        cfg.scene.start = StartShape::Cap;
+        let sc = build::<D>(&cfg).unwrap();
+        let n = particle_count(D, mass_mg, cfg.scene.particle_mass_kg);
+        assert_eq!(sc.fluid.len(), n);
+        let dx = sc.dx;
+        let mut keys: Vec<[i64; D]> = sc
+            .fluid
+            .iter()
+            .map(|p| {
+                std::array::from_fn(|d| (p[d] / dx - if d == 0 { 0.5 } else { 0.0 }).round() as i64)
+            })
+            .collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), n, "distinct sites");
+        let r2 = |p: &Vector<D>| p.iter().map(|x| x * x).sum::<f64>();
+        let r = if D == 3 {
+            (3.0 * n as f64 / (2.0 * std::f64::consts::PI)).cbrt() * dx
+        } else {
+            (2.0 * n as f64 / std::f64::consts::PI).sqrt() * dx
+        };
+        let far = sc.fluid.iter().map(r2).fold(0.0, f64::max).sqrt();
+        assert!(far <= r + dx, "{far} vs radius {r}");
+        assert!(sc.fluid.iter().all(|p| p[0] >= 0.5 * dx - 1e-15));
+        // the block of the same mass reaches further: its corners
+        cfg.scene.start = StartShape::Block;
+        let b = build::<D>(&cfg).unwrap();
+        assert!(b.fluid.iter().map(r2).fold(0.0, f64::max).sqrt() > far);
+        // the wall spans the cap's height with the configured margins
+        let up = D - 1;
+        let (lo, hi) = crate::sph::vector::bounds(&sc.fluid);
+        let (wlo, whi) = crate::sph::vector::bounds(&sc.wall);
+        assert!((lo[up] - cfg.wall.below_m - wlo[up]).abs() < dx);
+        assert!((hi[up] + cfg.wall.above_m - whi[up]).abs() < dx);
+    }
+
+    #[test]
+    fn the_cap_start_is_a_half_ball_on_the_wall() {
+        cap_is_a_half_ball::<3>(10.0);
+        cap_is_a_half_ball::<3>(30.0);
+        cap_is_a_half_ball::<2>(10.0);
     }
 
     #[test]

@@ -9,6 +9,7 @@ use super::density::{DensityKind, continuity_rate, delta_diffusion};
 use super::eos::Tait;
 use super::integrate;
 use super::kernel::{Kernel, KernelChoice};
+use super::momentum::pair_scalar;
 use super::neighbours::{CHUNK, CellGrid, PairList, grow};
 use super::pairwise::{PairProfile, ProfileFn};
 use super::particles::{Fluid, Wall};
@@ -241,8 +242,8 @@ struct PairTerms<const D: usize, K: Kernel<D>> {
 }
 
 impl<const D: usize, K: Kernel<D>> PairTerms<D, K> {
-    /// gᵢⱼ = −[mⱼ(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Πᵢⱼ) dW/dr + s_ff f(r/h)]/r of every gathered pair: a
-    /// loop over contiguous inputs without branches, which the compiler vectorises.
+    /// gᵢⱼ of every gathered pair ([`pair_scalar`], eq. 3.22, with s_ff): a loop over
+    /// contiguous inputs without branches, which the compiler vectorises.
     fn scalars<P: ProfileFn, const VISC: bool, const COHESION: bool>(
         &self,
         sc: &mut PairScratch,
@@ -261,11 +262,12 @@ impl<const D: usize, K: Kernel<D>> PairTerms<D, K> {
             if VISC {
                 c += self.visc.pi_of_sum(vr[e], r * r, rho_sum[e]);
             }
-            let mut s = -self.m * c * self.kernel.dw_dr(r);
-            if COHESION {
-                s -= self.k_ff * profile.f(r * self.inv_h);
-            }
-            coef[e] = s / r;
+            let pair = if COHESION {
+                self.k_ff * profile.f(r * self.inv_h)
+            } else {
+                0.0
+            };
+            coef[e] = pair_scalar(self.m, c, self.kernel.dw_dr(r), 1.0, pair, r);
         }
     }
 }
@@ -982,12 +984,17 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
             }
             let wet = wall.wet[j];
             let push = if wet { prm.push_fw } else { prm.push_fn };
-            let mut s = -prm.m_wall * coef * k.dw_dr(r) * push;
-            if self.adhesion {
+            let pair = if self.adhesion {
                 let f = prm.fw_profile.f(r * inv_h);
-                s -= fw_strength(prm, wet, f) * f;
-            }
-            axpy(a, s / r, &rij);
+                fw_strength(prm, wet, f) * f
+            } else {
+                0.0
+            };
+            axpy(
+                a,
+                pair_scalar(prm.m_wall, coef, k.dw_dr(r), push, pair, r),
+                &rij,
+            );
         }
     }
 }

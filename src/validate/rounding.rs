@@ -38,6 +38,8 @@ pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
     c.wall.enabled = false;
     c.fluid.g = 0.0;
     c.scene.n_particles = 400;
+    // the check is whether a square rounds: it starts as one whatever the scheme's start
+    c.scene.start = crate::config::StartShape::Block;
     c.run.t_end = t_end;
     c.run.t_gravity = 0.0;
     c.measure.angles_in_timeseries = false;
