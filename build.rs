@@ -5,6 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[allow(dead_code)]
+#[path = "src/fnv.rs"]
+mod fnv;
+
 /// The files whose content makes the binary: `src/` (recursively), `build.rs`, `Cargo.toml`,
 /// `Cargo.lock`, sorted by path.
 fn sources(root: &Path) -> Vec<PathBuf> {
@@ -32,13 +36,8 @@ fn sources(root: &Path) -> Vec<PathBuf> {
 
 /// FNV-1a (64 bit) over each source's path relative to the root and its bytes.
 fn source_hash(root: &Path) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = fnv::Fnv1a::new();
+    let mut eat = |bytes: &[u8]| h.eat(bytes);
     for p in sources(root) {
         let rel = p
             .strip_prefix(root)
@@ -50,7 +49,7 @@ fn source_hash(root: &Path) -> u64 {
         eat(&std::fs::read(&p).unwrap_or_default());
         eat(&[0]);
     }
-    h
+    h.finish()
 }
 
 fn main() {

@@ -9,6 +9,7 @@ pub mod calibrate;
 pub mod config;
 pub mod experiment;
 pub mod farm;
+pub mod fnv;
 pub mod measure;
 pub mod output;
 pub mod regress;

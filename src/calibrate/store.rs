@@ -15,15 +15,7 @@ pub struct Store {
     dir: PathBuf,
 }
 
-/// FNV-1a, 64 bit: a fixed hash, so keys are stable across runs and Rust versions.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
+pub use crate::fnv::fnv1a;
 
 /// The store key of `cfg` under a code `version` and `source` hash.
 fn key_of(version: &str, source: &str, cfg: &Config) -> String {
