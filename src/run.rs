@@ -440,6 +440,56 @@ pub fn sample<const D: usize>(
     }
 }
 
+/// The acoustic and force CFL limits of Δt ([`integrate::dt_sound`]; [`integrate::dt_force`]
+/// at the start's largest acceleration `max_acc`), and a warning for each a fixed Δt exceeds.
+fn step_limits(cfg: &Config, max_acc: f64) -> (f64, f64, Vec<String>) {
+    let mut warnings = Vec::new();
+    let h = cfg.sph.h;
+    let dt_sound = integrate::dt_sound(h, cfg.fluid.c, cfg.sph.cfl_sound);
+    let dt_force = integrate::dt_force(h, max_acc, cfg.sph.cfl_force);
+    if !cfg.sph.adaptive_dt {
+        if cfg.sph.dt > dt_sound {
+            warnings.push(format!(
+                "Δt = {:e} s exceeds the acoustic CFL limit {:.3e} s (0.25 h/c): expect a blow-up",
+                cfg.sph.dt, dt_sound
+            ));
+        }
+        if cfg.sph.dt > dt_force {
+            warnings.push(format!(
+                "Δt = {:e} s exceeds the force CFL limit {:.3e} s at t = 0 (max |a| = {:.3e} m/s²)",
+                cfg.sph.dt, dt_force, max_acc
+            ));
+        }
+    }
+    (dt_sound, dt_force, warnings)
+}
+
+/// The angles read jointly over the kept frames from `t0` on; a failed read or a profile that
+/// misses the particles is a warning.
+fn read_angle_window<const D: usize>(
+    reader: &mut measure::Session,
+    frames: &[(f64, Vec<[f64; D]>)],
+    t0: f64,
+    bootstrap: usize,
+    warnings: &mut Vec<String>,
+) -> Option<measure::Angles> {
+    let picked: Vec<&[[f64; D]]> = frames
+        .iter()
+        .filter(|(t, _)| *t >= t0 - 1e-12)
+        .map(|(_, p)| p.as_slice())
+        .collect();
+    let w = reader.read_window(&picked, bootstrap);
+    match &w {
+        Err(e) => warnings.push(format!("angles not measured over the window: {e}")),
+        Ok(a) if a.misfit > measure::drop_shape::MISFIT_LIMIT => warnings.push(format!(
+            "angles unreliable: the fitted profile misses the particles by {:.0} % of the bulk indicator (rms): the section is not droplet-shaped",
+            100.0 * a.misfit
+        )),
+        Ok(_) => {}
+    }
+    w.ok()
+}
+
 /// Run one simulation of a validated configuration. `observer` is called every few hundred
 /// steps. Instability is a result, not an error: the summary says where and when.
 pub fn simulate<const D: usize>(
@@ -452,26 +502,7 @@ pub fn simulate<const D: usize>(
     let n_fluid = sim.fluid.len();
     let n_wall = sim.wall.len();
     let t_end = cfg.run.t_end;
-    let mut warnings = Vec::new();
-    let h = cfg.sph.h;
-    let dt_sound = integrate::dt_sound(h, cfg.fluid.c, cfg.sph.cfl_sound);
-    let dt_force = integrate::dt_force(h, sim.max_acceleration(), cfg.sph.cfl_force);
-    if !cfg.sph.adaptive_dt {
-        if cfg.sph.dt > dt_sound {
-            warnings.push(format!(
-                "Δt = {:e} s exceeds the acoustic CFL limit {:.3e} s (0.25 h/c): expect a blow-up",
-                cfg.sph.dt, dt_sound
-            ));
-        }
-        if cfg.sph.dt > dt_force {
-            warnings.push(format!(
-                "Δt = {:e} s exceeds the force CFL limit {:.3e} s at t = 0 (max |a| = {:.3e} m/s²)",
-                cfg.sph.dt,
-                dt_force,
-                sim.max_acceleration()
-            ));
-        }
-    }
+    let (dt_sound, dt_force, mut warnings) = step_limits(cfg, sim.max_acceleration());
     let mut t_window = t_end * (1.0 - cfg.measure.angle_window);
     let mut reader = measure::Session::new(measure_options(cfg, 0));
     let angles_at = |t: f64| cfg.measure.angles_in_timeseries || t >= t_window - 1e-12;
@@ -570,22 +601,13 @@ pub fn simulate<const D: usize>(
         t_window = sim.time() - cfg.measure.angle_window * t_end;
     }
     let window = if stable {
-        let t0 = t_window.min(sim.time());
-        let picked: Vec<&[[f64; D]]> = frames
-            .iter()
-            .filter(|(t, _)| *t >= t0 - 1e-12)
-            .map(|(_, p)| p.as_slice())
-            .collect();
-        let w = reader.read_window(&picked, cfg.measure.bootstrap);
-        match &w {
-            Err(e) => warnings.push(format!("angles not measured over the window: {e}")),
-            Ok(a) if a.misfit > measure::drop_shape::MISFIT_LIMIT => warnings.push(format!(
-                "angles unreliable: the fitted profile misses the particles by {:.0} % of the bulk indicator (rms): the section is not droplet-shaped",
-                100.0 * a.misfit
-            )),
-            Ok(_) => {}
-        }
-        w.ok()
+        read_angle_window(
+            &mut reader,
+            &frames,
+            t_window.min(sim.time()),
+            cfg.measure.bootstrap,
+            &mut warnings,
+        )
     } else {
         None
     };

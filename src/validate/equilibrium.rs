@@ -99,3 +99,60 @@ impl crate::farm::Work for EquilibriumTask {
         }
     }
 }
+
+/// The equilibrium check's rows: each ratio's angle within 5° of Young's, and (with two or
+/// more ratios) the angle falling with the ratio.
+pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
+    let mut checks = Vec::new();
+    for e in eq {
+        let mut c = Check::ratio(
+            format!(
+                "equilibrium angle, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff, no gravity",
+                e.ratio
+            ),
+            e.measured_deg,
+            e.predicted_deg,
+            "°",
+            (0.0, 0.0),
+            format!(
+                "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; the two contact angles differ by ±{:.1}°",
+                e.spread_deg
+            ),
+        );
+        c.verdict = Verdict::judge(
+            e.measured_deg
+                .is_finite()
+                .then(|| (e.measured_deg - e.predicted_deg).abs() <= 5.0),
+        );
+        checks.push(c);
+    }
+    if eq.len() >= 2 {
+        // more adhesion, a smaller angle: the angles fall with the ratio, each step by at least
+        // a third of Young's (an angle that ignores adhesion fails)
+        let falls = eq.windows(2).all(|w| {
+            let (a, b) = (&w[0], &w[1]);
+            let young = a.predicted_deg - b.predicted_deg;
+            a.measured_deg - b.measured_deg >= young / 3.0
+        });
+        let first = eq.first().expect("two or more");
+        let last = eq.last().expect("two or more");
+        let mut c = Check::ratio(
+            format!(
+                "equilibrium angle falls with adhesion, ratios {}–{}",
+                first.ratio, last.ratio
+            ),
+            first.measured_deg - last.measured_deg,
+            first.predicted_deg - last.predicted_deg,
+            "°",
+            (0.0, 0.0),
+            "each step of the ratio lowers the angle by at least a third of Young's step",
+        );
+        c.verdict = Verdict::judge(
+            eq.iter()
+                .all(|e| e.measured_deg.is_finite())
+                .then_some(falls),
+        );
+        checks.push(c);
+    }
+    checks
+}

@@ -273,3 +273,58 @@ pub fn laplace(base: &Config, masses: &[f64], t_end: f64) -> Result<Laplace, Str
         sigma_kb: kb,
     })
 }
+
+/// The Laplace check's rows: σ_eff from the mechanical and the EOS centre pressures against the
+/// mean-field σ, the mechanical fit's intercept against the smallest Laplace jump, σ_eff
+/// against water's.
+pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
+    let mut checks = Vec::new();
+    let sigma = lap.sigma_mech;
+    checks.push(Check::ratio(
+        "σ_eff from the mechanical centre pressure (Laplace fit) / mean-field σ",
+        sigma,
+        lap.sigma_kb,
+        "N/m",
+        (0.9, 1.1),
+        format!("{} drops, r² = {:.3}", lap.drops.len(), lap.r2_mech),
+    ));
+    checks.push(Check::ratio(
+        "σ_eff from the EOS centre pressure / mean-field σ",
+        lap.sigma_eos,
+        lap.sigma_kb,
+        "N/m",
+        (0.9, 1.1),
+        format!(
+            "r² = {:.3}; intercept {:.1} Pa (the bulk's cohesive compression)",
+            lap.r2_eos, lap.intercept_eos_pa
+        ),
+    ));
+    let smallest_jump = lap
+        .drops
+        .iter()
+        .map(|d| (dim - 1) as f64 * sigma.abs() / d.radius_m)
+        .fold(f64::INFINITY, f64::min);
+    let mut c = Check::ratio(
+        "intercept of the mechanical pressure fit / smallest Laplace jump",
+        lap.intercept_mech_pa / smallest_jump,
+        0.0,
+        "",
+        (0.0, 0.0),
+        format!(
+            "{:.1} Pa; should vanish: no pressure outside a drop",
+            lap.intercept_mech_pa
+        ),
+    );
+    c.ratio = f64::NAN;
+    c.verdict = Verdict::judge(c.measured.is_finite().then(|| c.measured.abs() < 0.1));
+    checks.push(c);
+    checks.push(Check::ratio(
+        "σ_eff / water's surface tension",
+        sigma,
+        WATER_SIGMA,
+        "N/m",
+        (0.5, 2.0),
+        "what the strengths mean physically",
+    ));
+    checks
+}

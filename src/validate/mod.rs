@@ -114,59 +114,14 @@ pub struct Validation {
 /// Water's surface tension at 20 °C (N/m).
 pub const WATER_SIGMA: f64 = 0.072;
 
-/// Run every check of `plan` on the parameter set `base`.
+/// Run every check of `plan` on the parameter set `base`: each check's runs (in its own file),
+/// then its rows of the table.
 pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
     let lap = laplace(base, &plan.laplace_masses, plan.laplace_t)?;
-    let mut checks = Vec::new();
     let sigma = lap.sigma_mech;
-    checks.push(Check::ratio(
-        "σ_eff from the mechanical centre pressure (Laplace fit) / mean-field σ",
-        sigma,
-        lap.sigma_kb,
-        "N/m",
-        (0.9, 1.1),
-        format!("{} drops, r² = {:.3}", lap.drops.len(), lap.r2_mech),
-    ));
-    checks.push(Check::ratio(
-        "σ_eff from the EOS centre pressure / mean-field σ",
-        lap.sigma_eos,
-        lap.sigma_kb,
-        "N/m",
-        (0.9, 1.1),
-        format!(
-            "r² = {:.3}; intercept {:.1} Pa (the bulk's cohesive compression)",
-            lap.r2_eos, lap.intercept_eos_pa
-        ),
-    ));
-    let smallest_jump = lap
-        .drops
-        .iter()
-        .map(|d| (dim - 1) as f64 * sigma.abs() / d.radius_m)
-        .fold(f64::INFINITY, f64::min);
-    let mut c = Check::ratio(
-        "intercept of the mechanical pressure fit / smallest Laplace jump",
-        lap.intercept_mech_pa / smallest_jump,
-        0.0,
-        "",
-        (0.0, 0.0),
-        format!(
-            "{:.1} Pa; should vanish: no pressure outside a drop",
-            lap.intercept_mech_pa
-        ),
-    );
-    c.ratio = f64::NAN;
-    c.verdict = Verdict::judge(c.measured.is_finite().then(|| c.measured.abs() < 0.1));
-    checks.push(c);
-    checks.push(Check::ratio(
-        "σ_eff / water's surface tension",
-        sigma,
-        WATER_SIGMA,
-        "N/m",
-        (0.5, 2.0),
-        "what the strengths mean physically",
-    ));
+    let mut checks = laplace_checks(&lap, dim);
     let ray = rayleigh(
         base,
         plan.rayleigh_mass,
@@ -176,179 +131,18 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     )
     .ok();
     if let Some(r) = &ray {
-        let pred = rayleigh_omega(dim, sigma, rho0, r.radius_m);
-        checks.push(Check::ratio(
-            format!("Rayleigh l = 2 frequency ω₀ = √(ω_d² + γ²), {} mg", r.mass_mg),
-            r.omega0,
-            pred,
-            "1/s",
-            (0.85, 1.15),
-            format!(
-                "{:.0} Hz vs {:.0} Hz with σ_eff; water would give {:.0} Hz; γ = {:.0}/s, {} zero crossings",
-                r.omega0 / (2.0 * std::f64::consts::PI),
-                pred / (2.0 * std::f64::consts::PI),
-                rayleigh_omega(dim, WATER_SIGMA, rho0, r.radius_m) / (2.0 * std::f64::consts::PI),
-                r.gamma,
-                r.zero_crossings
-            ),
-        ));
+        checks.push(rayleigh_check(r, sigma, rho0, dim));
     }
     let eq = equilibrium(base, 10.0, &plan.equilibrium_ratios, plan.equilibrium_t);
-    for e in &eq {
-        let mut c = Check::ratio(
-            format!(
-                "equilibrium angle, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff, no gravity",
-                e.ratio
-            ),
-            e.measured_deg,
-            e.predicted_deg,
-            "°",
-            (0.0, 0.0),
-            format!(
-                "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; the two contact angles differ by ±{:.1}°",
-                e.spread_deg
-            ),
-        );
-        c.verdict = Verdict::judge(
-            e.measured_deg
-                .is_finite()
-                .then(|| (e.measured_deg - e.predicted_deg).abs() <= 5.0),
-        );
-        checks.push(c);
-    }
-    if eq.len() >= 2 {
-        // more adhesion, a smaller angle: the angles fall with the ratio, each step by at least
-        // a third of Young's (an angle that ignores adhesion fails)
-        let falls = eq.windows(2).all(|w| {
-            let (a, b) = (&w[0], &w[1]);
-            let young = a.predicted_deg - b.predicted_deg;
-            a.measured_deg - b.measured_deg >= young / 3.0
-        });
-        let first = eq.first().expect("two or more");
-        let last = eq.last().expect("two or more");
-        let mut c = Check::ratio(
-            format!(
-                "equilibrium angle falls with adhesion, ratios {}–{}",
-                first.ratio, last.ratio
-            ),
-            first.measured_deg - last.measured_deg,
-            first.predicted_deg - last.predicted_deg,
-            "°",
-            (0.0, 0.0),
-            "each step of the ratio lowers the angle by at least a third of Young's step",
-        );
-        c.verdict = Verdict::judge(
-            eq.iter()
-                .all(|e| e.measured_deg.is_finite())
-                .then_some(falls),
-        );
-        checks.push(c);
-    }
+    checks.extend(equilibrium_checks(&eq));
     if dim == 2
         && let Ok(r) = block_rounding(base, plan.rounding_t)
     {
-        let mut c = Check::ratio(
-            format!(
-                "a square block without wall or gravity rounds: caliper max/min after {} s",
-                plan.rounding_t
-            ),
-            r.caliper_ratio,
-            1.0,
-            "",
-            (0.0, 1.1),
-            format!(
-                "{:.3} at the start (a square: √2); a disc reads 1",
-                r.caliper_ratio_start
-            ),
-        );
-        c.verdict = Verdict::judge(Some(r.caliper_ratio <= 1.1));
-        checks.push(c);
+        checks.push(rounding_check(&r, plan.rounding_t));
     }
     let ret = retention(base, plan.retention_mass).ok();
     if let Some(r) = &ret {
-        let held = r.status.as_deref() == Some("retent");
-        let dcos = match (r.receding_deg, r.advancing_deg) {
-            (Some(a), Some(b)) => hysteresis(a, b),
-            _ => f64::NAN,
-        };
-        if dim == 3 {
-            let k = furmidge_k(r.weight, sigma, r.width_m, dcos);
-            let mut c = Check::ratio(
-                format!(
-                    "Furmidge k = m g / (σ_eff w (cos θR − cos θA)), {} mg",
-                    r.mass_mg
-                ),
-                if held { k } else { f64::NAN },
-                1.3,
-                "",
-                (0.5 / 1.3, 3.0 / 1.3),
-                format!(
-                    "w = {:.2} mm; published k ≈ 1–1.6{}{}",
-                    r.width_m * 1e3,
-                    if held {
-                        String::new()
-                    } else {
-                        format!(
-                            "; not retained ({})",
-                            r.status.as_deref().unwrap_or("no status")
-                        )
-                    },
-                    if held && dcos <= 0.0 {
-                        "; θR ≥ θA: no hysteresis, so something else (pinning) holds the droplet"
-                    } else {
-                        ""
-                    }
-                ),
-            );
-            if !held {
-                c.verdict = Verdict::NotApplicable;
-            } else if dcos <= 0.0 {
-                c.verdict = Verdict::Warn;
-            }
-            checks.push(c);
-        } else {
-            let mut c = Check::ratio(
-                format!("ρgA / (σ_eff (cos θR − cos θA)), {} mg", r.mass_mg),
-                if held {
-                    balance_2d(r.weight, sigma, dcos)
-                } else {
-                    f64::NAN
-                },
-                1.0,
-                "",
-                (0.8, 1.25),
-                if held {
-                    "exact for a retained 2D droplet".to_string()
-                } else {
-                    format!(
-                        "not retained ({})",
-                        r.status.as_deref().unwrap_or("no status")
-                    )
-                },
-            );
-            if !held {
-                c.verdict = Verdict::NotApplicable;
-            }
-            checks.push(c);
-        }
-        let mut c = Check::ratio(
-            "interior density error, mean of abs(ρ/ρ₀ − 1) (weakly compressible: ≤ 0.01)",
-            r.interior_density_error,
-            0.01,
-            "",
-            (0.0, 1.0),
-            format!("{} mg on the wall at the end", r.mass_mg),
-        );
-        c.verdict = Verdict::judge(Some(r.interior_density_error <= 0.01));
-        checks.push(c);
-        checks.push(Check::ratio(
-            "Mach number, largest speed / c (≤ 0.1)",
-            r.mach,
-            0.1,
-            "",
-            (0.0, 1.0),
-            format!("{} mg on the wall, over the run", r.mass_mg),
-        ));
+        checks.extend(retention_checks(r, sigma, dim));
     }
     Ok(Validation {
         dim,

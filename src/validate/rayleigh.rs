@@ -89,3 +89,26 @@ pub fn rayleigh_omega(dim: usize, sigma: f64, rho: f64, r: f64) -> f64 {
     let k = if dim == 3 { 8.0 } else { 6.0 };
     (k * sigma / (rho * r.powi(3))).sqrt()
 }
+
+/// The Rayleigh check's row: the l = 2 frequency against the one σ_eff predicts.
+pub fn rayleigh_check(r: &Rayleigh, sigma: f64, rho0: f64, dim: usize) -> Check {
+    let pred = rayleigh_omega(dim, sigma, rho0, r.radius_m);
+    Check::ratio(
+        format!(
+            "Rayleigh l = 2 frequency ω₀ = √(ω_d² + γ²), {} mg",
+            r.mass_mg
+        ),
+        r.omega0,
+        pred,
+        "1/s",
+        (0.85, 1.15),
+        format!(
+            "{:.0} Hz vs {:.0} Hz with σ_eff; water would give {:.0} Hz; γ = {:.0}/s, {} zero crossings",
+            r.omega0 / (2.0 * std::f64::consts::PI),
+            pred / (2.0 * std::f64::consts::PI),
+            rayleigh_omega(dim, WATER_SIGMA, rho0, r.radius_m) / (2.0 * std::f64::consts::PI),
+            r.gamma,
+            r.zero_crossings
+        ),
+    )
+}

@@ -104,3 +104,93 @@ pub fn furmidge_k(weight: f64, sigma: f64, width: f64, hysteresis: f64) -> f64 {
 pub fn balance_2d(weight_per_depth: f64, sigma: f64, hysteresis: f64) -> f64 {
     weight_per_depth / (sigma * hysteresis)
 }
+
+/// The retention check's rows: the retained droplet's force balance (Furmidge k in 3D, the
+/// exact 2D balance), its interior density error and its Mach number.
+pub fn retention_checks(r: &Retention, sigma: f64, dim: usize) -> Vec<Check> {
+    let mut checks = Vec::new();
+    let held = r.status.as_deref() == Some("retent");
+    let dcos = match (r.receding_deg, r.advancing_deg) {
+        (Some(a), Some(b)) => hysteresis(a, b),
+        _ => f64::NAN,
+    };
+    if dim == 3 {
+        let k = furmidge_k(r.weight, sigma, r.width_m, dcos);
+        let mut c = Check::ratio(
+            format!(
+                "Furmidge k = m g / (σ_eff w (cos θR − cos θA)), {} mg",
+                r.mass_mg
+            ),
+            if held { k } else { f64::NAN },
+            1.3,
+            "",
+            (0.5 / 1.3, 3.0 / 1.3),
+            format!(
+                "w = {:.2} mm; published k ≈ 1–1.6{}{}",
+                r.width_m * 1e3,
+                if held {
+                    String::new()
+                } else {
+                    format!(
+                        "; not retained ({})",
+                        r.status.as_deref().unwrap_or("no status")
+                    )
+                },
+                if held && dcos <= 0.0 {
+                    "; θR ≥ θA: no hysteresis, so something else (pinning) holds the droplet"
+                } else {
+                    ""
+                }
+            ),
+        );
+        if !held {
+            c.verdict = Verdict::NotApplicable;
+        } else if dcos <= 0.0 {
+            c.verdict = Verdict::Warn;
+        }
+        checks.push(c);
+    } else {
+        let mut c = Check::ratio(
+            format!("ρgA / (σ_eff (cos θR − cos θA)), {} mg", r.mass_mg),
+            if held {
+                balance_2d(r.weight, sigma, dcos)
+            } else {
+                f64::NAN
+            },
+            1.0,
+            "",
+            (0.8, 1.25),
+            if held {
+                "exact for a retained 2D droplet".to_string()
+            } else {
+                format!(
+                    "not retained ({})",
+                    r.status.as_deref().unwrap_or("no status")
+                )
+            },
+        );
+        if !held {
+            c.verdict = Verdict::NotApplicable;
+        }
+        checks.push(c);
+    }
+    let mut c = Check::ratio(
+        "interior density error, mean of abs(ρ/ρ₀ − 1) (weakly compressible: ≤ 0.01)",
+        r.interior_density_error,
+        0.01,
+        "",
+        (0.0, 1.0),
+        format!("{} mg on the wall at the end", r.mass_mg),
+    );
+    c.verdict = Verdict::judge(Some(r.interior_density_error <= 0.01));
+    checks.push(c);
+    checks.push(Check::ratio(
+        "Mach number, largest speed / c (≤ 0.1)",
+        r.mach,
+        0.1,
+        "",
+        (0.0, 1.0),
+        format!("{} mg on the wall, over the run", r.mass_mg),
+    ));
+    checks
+}

@@ -53,3 +53,23 @@ pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
         stable: r.summary.stable,
     })
 }
+
+/// The rounding check's row (2D): the block's caliper ratio after `t` s at most 1.1.
+pub fn rounding_check(r: &Rounding, t: f64) -> Check {
+    let mut c = Check::ratio(
+        format!(
+            "a square block without wall or gravity rounds: caliper max/min after {} s",
+            t
+        ),
+        r.caliper_ratio,
+        1.0,
+        "",
+        (0.0, 1.1),
+        format!(
+            "{:.3} at the start (a square: √2); a disc reads 1",
+            r.caliper_ratio_start
+        ),
+    );
+    c.verdict = Verdict::judge(Some(r.caliper_ratio <= 1.1));
+    c
+}
