@@ -204,6 +204,12 @@ pub struct RunConfig {
     pub t_gravity: f64,
     /// gravity rises linearly to g over this time from `t_gravity` (s; 0 = switched on)
     pub gravity_ramp: f64,
+    /// a damped start: for this long (s; 0 = none, the thesis's) the velocities decay with
+    /// time constant `relax_tau_s`, so a start whose surface particles the Tait tension pulls
+    /// in hard settles instead of collapsing
+    pub relax_s: f64,
+    /// the damped start's time constant τ (s): v ← v·exp(−Δt/τ) every step
+    pub relax_tau_s: f64,
     /// interval of the time-series samples (s)
     pub sample_dt: f64,
     /// largest ρ/ρ₀ − 1 before the run counts as blown up
@@ -315,6 +321,8 @@ impl Config {
                 t_end,
                 t_gravity,
                 gravity_ramp: 0.0,
+                relax_s: 0.0,
+                relax_tau_s: 0.0,
                 sample_dt: if dim == 2 { 5e-3 } else { 1e-3 },
                 max_compression: 0.2,
                 domain_margin_m: 0.01,
@@ -477,6 +485,14 @@ impl Config {
         positive("run.t_end", r.t_end)?;
         non_negative("run.t_gravity", r.t_gravity)?;
         non_negative("run.gravity_ramp", r.gravity_ramp)?;
+        non_negative("run.relax_s", r.relax_s)?;
+        non_negative("run.relax_tau_s", r.relax_tau_s)?;
+        if r.relax_s > 0.0 && r.relax_tau_s <= 0.0 {
+            return Err(invalid(format!(
+                "run.relax_tau_s must be > 0 when run.relax_s = {} damps the start",
+                r.relax_s
+            )));
+        }
         positive("run.sample_dt", r.sample_dt)?;
         positive("run.max_compression", r.max_compression)?;
         positive("run.domain_margin_m", r.domain_margin_m)?;
@@ -715,6 +731,14 @@ mod tests {
             e.contains("wall.mass_ratio") && e.contains("[0.5, 2]"),
             "{e}"
         );
+        let e = Config::resolve(Some(3), None, &["run.relax_s=0.005".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("run.relax_tau_s must be > 0"), "{e}");
+        let e = Config::resolve(Some(3), None, &["scene.start=sphere".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sphere"), "{e}");
         assert!(Config::resolve(None, None, &[]).is_err());
     }
 

@@ -249,6 +249,8 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         gravity,
         t_gravity: cfg.run.t_gravity,
         gravity_ramp: cfg.run.gravity_ramp,
+        relax_until: cfg.run.relax_s,
+        relax_tau: cfg.run.relax_tau_s,
         density: cfg.sph.density,
         delta: cfg.sph.delta,
         shifting: cfg.sph.shifting,

@@ -166,7 +166,7 @@ impl SphSimulator {
         c.surface.s_fw = p[1];
         c.surface.s_fn = p[2];
         c.fluid.c = p[3];
-        c.sph.dt = 0.2 * c.sph.h / p[3];
+        c.sph.dt = crate::sph::integrate::dt_sound(c.sph.h, p[3], 0.2);
         c.scene.mass_mg = mass_mg;
         c
     }

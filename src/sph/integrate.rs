@@ -19,6 +19,16 @@ pub fn start<const D: usize>(
     }
 }
 
+/// The damped start's decay of the velocities: v ← f·v (f = exp(−Δt/τ) per step), so the
+/// kinetic energy falls by f² a step while the forces still act.
+pub fn damp<const D: usize>(v: &mut [Vector<D>], f: f64) {
+    for vi in v {
+        for x in vi.iter_mut() {
+            *x *= f;
+        }
+    }
+}
+
 /// One kick-drift: v_half += a·kick, r += v_half·dt.
 pub fn kick_drift<const D: usize>(
     pos: &mut [Vector<D>],
@@ -63,6 +73,20 @@ pub fn dt_force(h: f64, max_acc: f64, coeff: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn damping_scales_every_velocity_and_the_kinetic_energy_by_its_square() {
+        let mut v = vec![[1.0, -2.0, 0.5], [0.0, 3.0, -1.0]];
+        let ke = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x * x).sum::<f64>();
+        let (ke0, f) = (ke(&v), (-0.1f64).exp());
+        damp(&mut v, f);
+        assert_eq!(v[0], [f, -2.0 * f, 0.5 * f]);
+        assert!((ke(&v) - f * f * ke0).abs() < 1e-12 * ke0);
+        // no damping is no change, to the bit
+        let before = v.clone();
+        damp(&mut v, 1.0);
+        assert_eq!(v, before);
+    }
 
     #[test]
     fn leapfrog_is_exact_for_constant_acceleration() {

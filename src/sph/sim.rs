@@ -41,6 +41,10 @@ pub struct Params<const D: usize> {
     pub t_gravity: f64,
     /// gravity rises linearly over this time from `t_gravity` (s; 0 = switched on)
     pub gravity_ramp: f64,
+    /// the damped start: until this time (s) the velocities decay with time constant
+    /// `relax_tau` (s) ([`integrate::damp`]); 0 = none
+    pub relax_until: f64,
+    pub relax_tau: f64,
     /// summation or continuity density, and the δ-SPH coefficient of the latter
     pub density: DensityKind,
     pub delta: f64,
@@ -437,6 +441,12 @@ impl<const D: usize> Simulation<D> {
             self.dt = self.stable_dt();
         }
         let kick = 0.5 * (dt_prev + self.dt);
+        if self.t < self.params.relax_until {
+            integrate::damp(
+                &mut self.fluid.vel_half,
+                (-self.dt / self.params.relax_tau).exp(),
+            );
+        }
         integrate::kick_drift(
             &mut self.fluid.pos,
             &mut self.fluid.vel_half,
