@@ -50,17 +50,22 @@ pub fn local<W: Work>(tasks: &[W], on_each: &(dyn Fn(usize, &W::Out) + Sync)) ->
     tasks
         .par_iter()
         .enumerate()
-        .map(|(i, t)| match run_caught(t) {
-            Ok(o) => {
-                on_each(i, &o);
-                o
-            }
-            Err(msg) => {
-                eprintln!("error: {} panicked: {msg}", t.label());
-                panic!("{} panicked: {msg}", t.label())
-            }
-        })
+        .map(|(i, t)| here(i, t, on_each))
         .collect()
+}
+
+/// Task `i` run on this thread, its answer passed to `on_each`; a panic is named, then goes on.
+fn here<W: Work>(i: usize, t: &W, on_each: &(dyn Fn(usize, &W::Out) + Sync)) -> W::Out {
+    match run_caught(t) {
+        Ok(o) => {
+            on_each(i, &o);
+            o
+        }
+        Err(msg) => {
+            eprintln!("error: {} panicked: {msg}", t.label());
+            panic!("{} panicked: {msg}", t.label())
+        }
+    }
 }
 
 /// [`map`] for runs that must each have the whole process (benchmarks: their wall times
@@ -76,16 +81,7 @@ pub fn map_one_at_a_time<W: Work>(
     tasks
         .iter()
         .enumerate()
-        .map(|(i, t)| match run_caught(t) {
-            Ok(o) => {
-                on_each(i, &o);
-                o
-            }
-            Err(msg) => {
-                eprintln!("error: {} panicked: {msg}", t.label());
-                panic!("{} panicked: {msg}", t.label())
-            }
-        })
+        .map(|(i, t)| here(i, t, &on_each))
         .collect()
 }
 

@@ -577,3 +577,27 @@ fn report_regenerates_identical_tables_and_rejects_folders_without_results() {
     assert!(err.contains("older format"), "{err}");
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_simulation_that_panics_is_named_and_the_same_command_resumes_from_the_store() {
+    let out = tmp("panic");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = out.to_str().unwrap();
+    let args = tiny_calibration(o, &["--budget", "2", "--threads", "1"]);
+    let run = Command::new(env!("CARGO_BIN_EXE_dropcal"))
+        .args(&args)
+        .env("DROPCAL_PANIC_ON", " 30 mg")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        err.contains("error: the simulation of 2D 30 mg, seed 1 (s_ff")
+            && err.contains("panicked: DROPCAL_PANIC_ON matched"),
+        "{err}"
+    );
+    // the first evaluation's 10 mg run finished (one thread: it ran before the 30 mg one) and
+    // is not run again: 2 evaluations and 1 fresh seed at 2 masses, one of the 6 stored
+    calibrate_expecting(&args, 5, 1);
+    let _ = std::fs::remove_dir_all(&out);
+}
