@@ -124,17 +124,24 @@ fn numerics(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
-    for (name, file) in [
-        ("thesis_hand", "data/hand-3d.toml"),
-        ("thesis_sigma", "docs/physics/Q2-sum-cos.toml"),
-        ("w3_continuity_cores", "docs/physics/W3-con-core.toml"),
-        ("w4_continuity_cores", "docs/physics/W4-con-core.toml"),
+    for (name, file, extra) in [
+        ("thesis_hand", "data/hand-3d.toml", None),
+        (
+            "thesis_hand_lane_sums",
+            "data/hand-3d.toml",
+            Some("sph.exact_sums=false"),
+        ),
+        ("thesis_sigma", "docs/physics/Q2-sum-cos.toml", None),
+        ("w3_continuity_cores", "docs/physics/W3-con-core.toml", None),
+        ("w4_continuity_cores", "docs/physics/W4-con-core.toml", None),
         (
             "w4_continuity_cores_laminar",
             "docs/physics/W4-con-core-lam.toml",
+            None,
         ),
     ] {
-        let sets = vec!["scene.mass_mg=10.0".to_string()];
+        let mut sets = vec!["scene.mass_mg=10.0".to_string()];
+        sets.extend(extra.map(String::from));
         let cfg = Config::resolve(Some(3), Some(&root.join(file)), &sets).expect("valid config");
         // a scheme that blows up after thousands of steps is restarted from its warmed-up
         // state (outside the timing): the cost per step is what is measured, not its fate

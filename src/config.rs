@@ -131,6 +131,11 @@ pub struct SphConfig {
     /// surface (down to about an eighth at a block corner), and the Tait law turns that deficit
     /// into a tension the pair force already models (false: the thesis's unclamped pressure)
     pub clamp_negative_pressure: bool,
+    /// sum each particle's kernel values in list order, one after the other (true: the
+    /// thesis's arithmetic, bit for bit), or in four interleaved partial sums that the
+    /// compiler vectorises (false: the same sum rounded differently; judge it by seed
+    /// ensembles, docs/performance.md)
+    pub exact_sums: bool,
 }
 
 /// Cohesion and adhesion (the pairwise force).
@@ -293,6 +298,7 @@ impl Config {
                 delta: 0.0,
                 shifting: 0.0,
                 clamp_negative_pressure: false,
+                exact_sums: true,
             },
             surface: SurfaceConfig {
                 s_ff,

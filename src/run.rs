@@ -262,6 +262,7 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         push_fn: push(cfg.surface.s_fn),
         fw_fixed_core: cfg.surface.fw_fixed_core,
         fluid_pressure_floor: cfg.sph.clamp_negative_pressure,
+        exact_sums: cfg.sph.exact_sums,
         skin: cfg.sph.skin,
         dt: cfg.sph.dt,
         adaptive_dt: cfg.sph.adaptive_dt,

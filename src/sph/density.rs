@@ -24,6 +24,25 @@ pub enum DensityKind {
     Continuity,
 }
 
+/// Σ f(xᵢ) in four interleaved partial sums, ((s₀ + s₁) + (s₂ + s₃)) + the remainder in order:
+/// the same sum as the sequential one up to rounding, in a form the compiler vectorises
+/// (`sph.exact_sums = false`).
+#[inline(always)]
+pub fn lane_sum(xs: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = xs.chunks_exact(4);
+    for c in &mut chunks {
+        for l in 0..4 {
+            acc[l] += f(c[l]);
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for &x in chunks.remainder() {
+        s += f(x);
+    }
+    s
+}
+
 /// The pair's share of dρᵢ/dt: mⱼ vᵢⱼ·∇ᵢWᵢⱼ = mⱼ (dW/dr / r) (vᵢⱼ·rᵢⱼ), from vᵢⱼ·rᵢⱼ (m²/s),
 /// dW/dr at the pair's distance and the distance r (kg/(m³ s)).
 #[inline(always)]
@@ -49,6 +68,23 @@ pub fn delta_diffusion(
 mod tests {
     use super::*;
     use crate::sph::kernel::{Kernel, WendlandC2};
+
+    #[test]
+    fn the_lane_sum_is_the_sum_up_to_rounding_and_exact_on_integers() {
+        let k = WendlandC2::<3>::new(1.0);
+        for n in [0, 1, 3, 4, 5, 26, 33, 80] {
+            let xs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).fract()).collect();
+            let seq: f64 = xs.iter().map(|&r| k.w(r)).fold(0.0, |a, b| a + b);
+            let lanes = lane_sum(&xs, |r| k.w(r));
+            assert!(
+                (lanes - seq).abs() <= 1e-14 * seq.abs().max(1.0),
+                "{n}: {lanes} {seq}"
+            );
+            // integers sum exactly in any order: every element counted once
+            let ints = lane_sum(&xs, |_| 1.0);
+            assert_eq!(ints, n as f64);
+        }
+    }
 
     /// Particles approaching each other gain density, separating ones lose it, at the rate of
     /// the formula; the two sides of a pair change by equal and opposite mass rates.

@@ -5,7 +5,7 @@
 //! coefficients are zero is compiled out of the pair loop (const generics), there is no wall
 //! code without wall particles, and gravity is not applied before `t_gravity`.
 
-use super::density::{DensityKind, continuity_rate, delta_diffusion};
+use super::density::{DensityKind, continuity_rate, delta_diffusion, lane_sum};
 use super::eos::Tait;
 use super::integrate;
 use super::kernel::{Kernel, KernelChoice};
@@ -65,6 +65,9 @@ pub struct Params<const D: usize> {
     pub fw_fixed_core: bool,
     /// clamp the fluid's pressure at zero (`sph.clamp_negative_pressure`)
     pub fluid_pressure_floor: bool,
+    /// the summation density's kernel sums in list order (`sph.exact_sums`), else in lanes
+    /// ([`super::density::lane_sum`])
+    pub exact_sums: bool,
     /// Verlet skin as a fraction of h (0 = search every step)
     pub skin: f64,
     /// fixed time step, or the upper bound of the adaptive one (s)
@@ -674,6 +677,7 @@ impl<const D: usize> Simulation<D> {
         let wall = self.plan.wall;
         let eos = self.params.eos;
         let floor = self.params.fluid_pressure_floor;
+        let exact = self.params.exact_sums;
         self.fluid
             .rho
             .par_chunks_mut(CHUNK)
@@ -684,10 +688,15 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(c, (((rho, p), p_rho2), ff))| {
                 for (kk, rho_i) in rho.iter_mut().enumerate() {
                     let (_, rs) = ff.of(kk);
-                    let mut s = w0;
-                    for &r in rs {
-                        s += k.w(r);
-                    }
+                    let s = if exact {
+                        let mut s = w0;
+                        for &r in rs {
+                            s += k.w(r);
+                        }
+                        s
+                    } else {
+                        w0 + lane_sum(rs, |r| k.w(r))
+                    };
                     let mut sw = 0.0;
                     if wall {
                         let (_, rs) = fw.chunks[c].of(kk);
