@@ -50,7 +50,6 @@ pub struct StressOutcome {
     pub time_s: Option<f64>,
     pub detail: Option<String>,
     pub steps: u64,
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub max_compression: f64,
     /// largest kinetic energy of the last quarter over the largest of the first half (runs
     /// without gravity only)

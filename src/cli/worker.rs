@@ -7,7 +7,7 @@ use dropcal::farm::{Work, answer};
 use dropcal::stress::StressTask;
 use dropcal::validate::{EquilibriumTask, FreeDropTask};
 
-/// Run one task of kind `kind` (its JSON `body`) and answer it in JSON.
+/// Run one task of kind `kind` (its encoded `body`) and encode its answer.
 pub fn dispatch(kind: &str, body: &[u8]) -> Result<Vec<u8>, String> {
     match kind {
         SimTask::KIND => answer::<SimTask>(body),

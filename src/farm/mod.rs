@@ -85,11 +85,18 @@ pub fn map_one_at_a_time<W: Work>(
         .collect()
 }
 
-/// Deserialise an `f64` that JSON wrote as `null` (serde_json's NaN) back as NaN: for the
-/// fields of an answer that may be NaN (`#[serde(deserialize_with = "farm::f64_or_nan")]`).
-pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    use serde::Deserialize;
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+/// The wire format of tasks and answers between ranks: CBOR, self-describing like JSON but
+/// carrying every f64 bit for bit, NaN included (JSON writes NaN as `null`, which does not read
+/// back as a number), so an answer decodes to exactly the value its rank computed.
+pub fn encode<T: Serialize>(v: &T) -> Vec<u8> {
+    let mut b = Vec::new();
+    ciborium::into_writer(v, &mut b).expect("serialising into memory");
+    b
+}
+
+/// Read what [`encode`] wrote.
+pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
+    ciborium::from_reader(bytes).map_err(|e| e.to_string())
 }
 
 /// The fault-injection hook of the farm's tests: a task whose label contains the value of this
@@ -118,9 +125,9 @@ pub fn run_caught<W: Work>(t: &W) -> Result<W::Out, String> {
 /// The worker's side of one task: decode `body` as a `W`, run it, encode its answer (`Err` with
 /// the message when it does not decode or panics).
 pub fn answer<W: Work>(body: &[u8]) -> Result<Vec<u8>, String> {
-    let t: W = serde_json::from_slice(body).map_err(|e| format!("{}: bad task: {e}", W::KIND))?;
+    let t: W = decode(body).map_err(|e| format!("{}: bad task: {e}", W::KIND))?;
     let out = run_caught(&t).map_err(|m| format!("{} panicked: {m}", t.label()))?;
-    Ok(serde_json::to_vec(&out).expect("an answer serialises"))
+    Ok(encode(&out))
 }
 
 /// Keep the table of which task each MPI rank is running in `path` (nothing without MPI).
@@ -175,12 +182,36 @@ mod tests {
     }
 
     #[test]
-    fn a_worker_answers_in_json_and_names_a_panicking_task() {
-        let ok = answer::<Square>(b"7").unwrap();
-        assert_eq!(serde_json::from_slice::<u64>(&ok).unwrap(), 49);
-        let bad = answer::<Square>(b"1013").unwrap_err();
+    fn a_worker_answers_and_names_a_panicking_task() {
+        let ok = answer::<Square>(&encode(&Square(7))).unwrap();
+        assert_eq!(decode::<u64>(&ok).unwrap(), 49);
+        let bad = answer::<Square>(&encode(&Square(1013))).unwrap_err();
         assert!(bad.contains("square of 1013 panicked: unlucky"), "{bad}");
-        let garbled = answer::<Square>(b"\"x\"").unwrap_err();
+        let garbled = answer::<Square>(&encode(&"x")).unwrap_err();
         assert!(garbled.starts_with("square: bad task"), "{garbled}");
+    }
+
+    #[test]
+    fn the_wire_carries_every_f64_bit_for_bit_nan_included() {
+        #[derive(Serialize, Deserialize)]
+        struct Answer {
+            x: f64,
+            nan: f64,
+            maybe: Option<f64>,
+            list: Vec<(f64, Option<String>)>,
+        }
+        let a = Answer {
+            x: 0.1 + 0.2,
+            nan: f64::NAN,
+            maybe: None,
+            list: vec![(-0.0, Some("s".into())), (f64::MIN_POSITIVE / 3.0, None)],
+        };
+        let b: Answer = decode(&encode(&a)).unwrap();
+        assert_eq!(b.x.to_bits(), a.x.to_bits());
+        assert!(b.nan.is_nan());
+        assert_eq!(b.maybe, None);
+        assert_eq!(b.list[0].0.to_bits(), (-0.0f64).to_bits());
+        assert_eq!(b.list[1].0.to_bits(), a.list[1].0.to_bits());
+        assert_eq!(b.list[0].1.as_deref(), Some("s"));
     }
 }

@@ -13,7 +13,8 @@
 //! each answer came), so the same command resumes. A rank that dies is reported by `mpirun`,
 //! which ends the others; the store is left as it was.
 //!
-//! Messages are JSON: a task is `{index, kind, body}`, an answer `{index, answer}`.
+//! Messages are CBOR ([`super::encode`]): a task is `{index, kind, body}`, an answer
+//! `{index, answer}`.
 
 use super::Work;
 use mpi::Threading;
@@ -59,13 +60,13 @@ fn write_journal(running: &[Option<String>]) {
 struct Task {
     index: usize,
     kind: String,
-    body: String,
+    body: Vec<u8>,
 }
 
 #[derive(Serialize, Deserialize)]
 struct Answer {
     index: usize,
-    answer: Result<String, String>,
+    answer: Result<Vec<u8>, String>,
 }
 
 /// What this process is in the MPI job.
@@ -150,7 +151,7 @@ pub fn ranks() -> Option<usize> {
     RANKS.get().copied()
 }
 
-/// The table a worker runs tasks with: `(kind, body)` to the answer's JSON.
+/// The table a worker runs tasks with: `(kind, body)` to the encoded answer.
 pub type Dispatch = dyn Fn(&str, &[u8]) -> Result<Vec<u8>, String>;
 
 /// A worker's loop: run each task rank 0 sends with `dispatch(kind, body)` (the table from
@@ -163,19 +164,17 @@ pub fn serve(_w: &Worker, dispatch: &Dispatch) {
         if status.tag() == STOP {
             return;
         }
-        let answer = match serde_json::from_slice::<Task>(&bytes) {
+        let answer = match super::decode::<Task>(&bytes) {
             Ok(t) => Answer {
                 index: t.index,
-                answer: dispatch(&t.kind, t.body.as_bytes())
-                    .map(|b| String::from_utf8(b).expect("JSON is UTF-8")),
+                answer: dispatch(&t.kind, &t.body),
             },
             Err(e) => Answer {
                 index: usize::MAX,
                 answer: Err(format!("a task that does not decode: {e}")),
             },
         };
-        let out = serde_json::to_vec(&answer).expect("serialises");
-        root.send_with_tag(&out[..], ANSWER);
+        root.send_with_tag(&super::encode(&answer)[..], ANSWER);
     }
 }
 
@@ -235,9 +234,9 @@ pub(super) fn map_with<W: Work>(
                 let t = Task {
                     index: i,
                     kind: W::KIND.into(),
-                    body: serde_json::to_string(&tasks[i]).expect("a task serialises"),
+                    body: super::encode(&tasks[i]),
                 };
-                let bytes = serde_json::to_vec(&t).expect("serialises");
+                let bytes = super::encode(&t);
                 world
                     .process_at_rank(r as i32)
                     .send_with_tag(&bytes[..], TASK);
@@ -261,12 +260,12 @@ pub(super) fn map_with<W: Work>(
                 let i = busy[r]
                     .take()
                     .expect("a rank answers the task it was given");
-                match serde_json::from_slice::<Answer>(&bytes) {
+                match super::decode::<Answer>(&bytes) {
                     Err(e) => fail(&who, format!("an answer that does not decode: {e}")),
                     Ok(Answer { answer: Err(m), .. }) => fail(&who, m),
                     Ok(Answer {
                         answer: Ok(body), ..
-                    }) => match serde_json::from_str::<W::Out>(&body) {
+                    }) => match super::decode::<W::Out>(&body) {
                         Ok(out) => keep(i, out),
                         Err(e) => fail(
                             &who,

@@ -8,9 +8,7 @@ pub struct Equilibrium {
     pub ratio: f64,
     pub predicted_deg: f64,
     /// the mean of both contact angles over the last quarter, and its spread
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub measured_deg: f64,
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub spread_deg: f64,
     pub stable: bool,
 }

@@ -94,13 +94,10 @@ pub struct FreeDrop {
     /// equivalent radius from the particle volume N·m/ρ₀ (m)
     pub radius_m: f64,
     /// equation-of-state pressure within R/2 of the centre (Pa)
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub p_eos_pa: f64,
     /// the mechanical pressure P + P_pair there (Pa)
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub p_mech_pa: f64,
     /// mean ρ/ρ₀ − 1 within R/2 of the centre
-    #[serde(deserialize_with = "crate::farm::f64_or_nan")]
     pub centre_density_error: f64,
     pub stable: bool,
 }
