@@ -10,8 +10,7 @@
 use super::objective;
 use super::store::Store;
 use super::{
-    Evaluation, Method, Params, SeedScatter, Settings, Simulator, Space, SphSimulator,
-    average_seeds, per_mass_and_seed,
+    Evaluation, Method, Params, SeedScatter, Settings, Space, SphSimulator, at_point, average_seeds,
 };
 use crate::config::Config;
 use crate::experiment::Observation;
@@ -278,9 +277,7 @@ fn fresh_result(job: &CalibrateJob, sim: &SphSimulator, p: &Params, fit: &[f64])
         .map(|k| job.base.scene.seed + FRESH_SEED_OFFSET + k)
         .collect();
     let all: Vec<f64> = fit.iter().chain(&job.holdout).copied().collect();
-    let per_mass = per_mass_and_seed(&all, &seeds, |runs| {
-        sim.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
-    });
+    let per_mass = at_point(sim, p, &all, &seeds);
     let averaged: Vec<SimOutcome> = per_mass.iter().map(|(_, o)| average_seeds(o)).collect();
     let (fresh_fit, held) = averaged.split_at(fit.len());
     FreshResult {
@@ -310,17 +307,10 @@ fn plausible_from_store(
         if runs.iter().any(|r| r.params == e.params) {
             continue;
         }
-        let each = per_mass_and_seed(&settings.masses, &settings.seeds, |runs| {
-            sim.simulate_many(
-                &runs
-                    .iter()
-                    .map(|&(m, s)| (e.params, m, s))
-                    .collect::<Vec<_>>(),
-            )
-        })
-        .into_iter()
-        .map(|(_, runs)| runs)
-        .collect();
+        let each = at_point(sim, &e.params, &settings.masses, &settings.seeds)
+            .into_iter()
+            .map(|(_, runs)| runs)
+            .collect();
         runs.push(super::history::PointRuns {
             unit: settings.space.to_unit(&e.params),
             params: e.params,

@@ -222,18 +222,16 @@ impl Simulator for SphSimulator {
         } else {
             self.seeds.clone()
         };
-        per_mass_and_seed(masses, &seeds, |runs| {
-            self.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
-        })
-        .into_iter()
-        .map(|(_, each)| {
-            if each.len() == 1 {
-                each.into_iter().next().expect("one")
-            } else {
-                average_seeds(&each)
-            }
-        })
-        .collect()
+        at_point(self, p, masses, &seeds)
+            .into_iter()
+            .map(|(_, each)| {
+                if each.len() == 1 {
+                    each.into_iter().next().expect("one")
+                } else {
+                    average_seeds(&each)
+                }
+            })
+            .collect()
     }
 }
 
@@ -287,6 +285,18 @@ pub fn per_mass_and_seed(
         .zip(runs.chunks(seeds.len()))
         .map(|(&m, each)| (m, each.to_vec()))
         .collect()
+}
+
+/// Every mass × seed at the one point `p`, as one batch of `sim`'s ([`per_mass_and_seed`]).
+pub fn at_point<S: Simulator + ?Sized>(
+    sim: &S,
+    p: &Params,
+    masses: &[f64],
+    seeds: &[u64],
+) -> Vec<(f64, Vec<SimOutcome>)> {
+    per_mass_and_seed(masses, seeds, |runs| {
+        sim.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
+    })
 }
 
 /// One outcome from the same mass simulated with several jitter seeds: any run that failed
@@ -397,9 +407,7 @@ impl SphSimulator {
         masses: &[f64],
         obs: &[Observation],
     ) -> Option<SeedScatter> {
-        let each = per_mass_and_seed(masses, &self.seeds, |runs| {
-            self.simulate_many(&runs.iter().map(|&(m, s)| (*p, m, s)).collect::<Vec<_>>())
-        });
+        let each = at_point(self, p, masses, &self.seeds);
         SeedScatter::from_outcomes(&self.seeds, &each, obs)
     }
 }
