@@ -63,6 +63,13 @@ pub struct SceneConfig {
     /// the droplet's starting shape on the lattice: `block` (the thesis's rectangular block) or
     /// `cap` (a half ball, in 2D a half disc, on the wall: no corners)
     pub start: StartShape,
+    /// iterations of the packed start ([`crate::scene::packing`]): the jittered sites relaxed
+    /// towards a uniform summation density inside the start's shape before the physics; 0 = the
+    /// sites as they are (the thesis's)
+    pub pack_iterations: usize,
+    /// the cap start's contact angle (degrees, in [20, 160]): 90 = a half ball; a run started
+    /// above and below the angle it should reach brackets its contact-angle hysteresis
+    pub cap_angle_deg: f64,
 }
 
 /// The droplet's starting shape (`scene.start`).
@@ -253,6 +260,32 @@ pub struct MeasureConfig {
     pub angles_in_timeseries: bool,
 }
 
+/// The first key of `table` whose value alone, set over `defaults`, fails to deserialise (a
+/// type error such as a negative count), with its value and the parser's message: so an error
+/// names the key.
+fn first_bad_key(defaults: &Config, table: &toml::Table) -> Option<(String, toml::Value, String)> {
+    let base = toml::Table::try_from(defaults).ok()?;
+    for (section, vt) in table {
+        for (key, v) in vt.as_table()? {
+            if base.get(section).and_then(|b| b.get(key)) == Some(v) {
+                continue;
+            }
+            let mut one = base.clone();
+            one.get_mut(section)?
+                .as_table_mut()?
+                .insert(key.clone(), v.clone());
+            if let Err(e) = toml::Value::Table(one).try_into::<Config>() {
+                return Some((
+                    format!("{section}.{key}"),
+                    v.clone(),
+                    e.message().to_string(),
+                ));
+            }
+        }
+    }
+    None
+}
+
 impl Config {
     /// The thesis's parameters for `dim` (tables 4.1 and 4.5) with this tool's choices for what
     /// the thesis leaves open (jitter, wall extent, wet rule, viscosity, s reading).
@@ -274,6 +307,8 @@ impl Config {
                 jitter: 0.05,
                 seed: 1,
                 start: StartShape::Block,
+                pack_iterations: 0,
+                cap_angle_deg: 90.0,
             },
             fluid: FluidConfig {
                 rho0: 1000.0,
@@ -399,6 +434,18 @@ impl Config {
             return Err(invalid(format!(
                 "scene.jitter must be in [0, 0.5) (got {})",
                 s.jitter
+            )));
+        }
+        if s.pack_iterations > 100_000 {
+            return Err(invalid(format!(
+                "scene.pack_iterations must be at most 100000 (got {})",
+                s.pack_iterations
+            )));
+        }
+        if !(20.0..=160.0).contains(&s.cap_angle_deg) {
+            return Err(invalid(format!(
+                "scene.cap_angle_deg must be in [20, 160] (got {})",
+                s.cap_angle_deg
             )));
         }
         positive("fluid.rho0", self.fluid.rho0)?;
@@ -630,9 +677,16 @@ impl Config {
                 .ok_or_else(|| invalid(format!("--set expects key=value (got `{s}`)")))?;
             set_key(&mut table, key.trim(), parse_value(raw.trim()))?;
         }
-        let cfg: Config = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| invalid(format!("config: {}", e.message())))?;
+        let cfg: Config = match toml::Value::Table(table.clone()).try_into() {
+            Ok(c) => c,
+            Err(e) => {
+                let e: toml::de::Error = e;
+                return Err(invalid(match first_bad_key(&defaults, &table) {
+                    Some((key, v, msg)) => format!("config: {key} = {v}: {msg}"),
+                    None => format!("config: {}", e.message()),
+                }));
+            }
+        };
         if cfg.scene.dim != dim {
             return Err(invalid("scene.dim cannot be changed with --set; use --dim"));
         }
@@ -741,6 +795,29 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("run.relax_tau_s must be > 0"), "{e}");
+        for (set, want) in [
+            (
+                "scene.cap_angle_deg=10",
+                "scene.cap_angle_deg must be in [20, 160]",
+            ),
+            (
+                "scene.cap_angle_deg=170",
+                "scene.cap_angle_deg must be in [20, 160]",
+            ),
+            (
+                "scene.pack_iterations=200000",
+                "scene.pack_iterations must be at most 100000",
+            ),
+            (
+                "scene.pack_iterations=-1",
+                "scene.pack_iterations = -1: invalid value",
+            ),
+        ] {
+            let e = Config::resolve(Some(3), None, &[set.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{set}: {e}");
+        }
         let e = Config::resolve(Some(3), None, &["scene.start=sphere".into()])
             .unwrap_err()
             .to_string();

@@ -8,7 +8,10 @@
 //! wall's layers at x = −Δx/2, −3Δx/2, …, so the fluid–wall gap equals the lattice spacing.
 //! The block is centred on the origin laterally and vertically.
 
+pub mod packing;
+
 use crate::config::{Config, ConfigError, StartShape};
+use crate::sph::kernel::KernelChoice;
 use crate::sph::sim::Limits;
 use crate::sph::vector::Vector;
 
@@ -151,28 +154,47 @@ fn block<const D: usize>(n: usize, dx: f64) -> Start<D> {
     (fluid, sides, origin, origin, last)
 }
 
-/// A half ball (half disc in 2D) on the wall: the `n` lattice sites (x = (k + ½)Δx, the other
-/// axes at whole multiples of Δx) nearest the wall point at the origin, ties in lattice order.
-/// It has no corners, where a block's summation density is lowest.
-fn cap<const D: usize>(n: usize, dx: f64) -> Start<D> {
-    // the radius in sites of a half ball of n sites, with room for the shell of ties
-    let r = if D == 3 {
-        (3.0 * n as f64 / (2.0 * std::f64::consts::PI)).cbrt()
+/// The radius, in Δx, of a spherical cap (circular segment in 2D) of contact angle `theta`
+/// (rad) whose volume (area) is `n` lattice cells: V = πR³(2 − 3cos θ + cos³ θ)/3 in 3D,
+/// A = R²(θ − sin θ cos θ) in 2D.
+pub fn cap_radius(dim: usize, n: usize, theta: f64) -> f64 {
+    let (s, c) = theta.sin_cos();
+    if dim == 3 {
+        (3.0 * n as f64 / (std::f64::consts::PI * (2.0 - 3.0 * c + c * c * c))).cbrt()
     } else {
-        (2.0 * n as f64 / std::f64::consts::PI).sqrt()
+        (n as f64 / (theta - s * c)).sqrt()
+    }
+}
+
+/// A spherical cap (circular segment in 2D) of contact angle `theta` on the wall: the `n`
+/// lattice sites (x = (k + ½)Δx, the other axes at whole multiples of Δx) nearest the sphere's
+/// centre at x = −R cos θ on the wall's axis, ties in lattice order. At θ = 90° it is a half
+/// ball about the wall point at the origin. It has no corners, where a block's summation
+/// density is lowest, and its angle can be set on either side of the one a run should reach.
+fn cap<const D: usize>(n: usize, dx: f64, theta: f64) -> Start<D> {
+    let r = cap_radius(D, n, theta);
+    // the centre's offset from the wall plane, in sites; exactly 0 at 90°
+    let xc = if (theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12 {
+        0.0
+    } else {
+        -r * theta.cos()
     };
-    let m = r.ceil() as i64 + 2;
-    let mut sites: Vec<(i64, [i64; D])> = Vec::new();
+    let m = (r + xc.abs()).ceil() as i64 + 2;
+    let mut sites: Vec<(f64, [i64; D])> = Vec::new();
     let mut k = [0i64; D];
     let ranges: [(i64, i64); D] = std::array::from_fn(|d| if d == 0 { (0, m) } else { (-m, m) });
     for d in 0..D {
         k[d] = ranges[d].0;
     }
     loop {
-        // squared distance from the origin in units of (Δx/2)²: x = 2k + 1, the rest 2k
-        let q: i64 = (0..D)
+        // squared distance from the centre in units of Δx²: x = k + ½ − xc, the rest k
+        let q: f64 = (0..D)
             .map(|d| {
-                let c = if d == 0 { 2 * k[d] + 1 } else { 2 * k[d] };
+                let c = if d == 0 {
+                    k[d] as f64 + 0.5 - xc
+                } else {
+                    k[d] as f64
+                };
                 c * c
             })
             .sum();
@@ -194,7 +216,13 @@ fn cap<const D: usize>(n: usize, dx: f64) -> Start<D> {
         }
     }
     // nearest first; equal distances in the lattice order (up axis slowest, as a block fills)
-    sites.sort_by_key(|&(q, k)| (q, std::array::from_fn::<i64, D, _>(|d| k[D - 1 - d])));
+    sites.sort_by(|a, b| {
+        a.0.total_cmp(&b.0).then_with(|| {
+            let ka: [i64; D] = std::array::from_fn(|d| a.1[D - 1 - d]);
+            let kb: [i64; D] = std::array::from_fn(|d| b.1[D - 1 - d]);
+            ka.cmp(&kb)
+        })
+    });
     sites.truncate(n);
     let pos = |k: &[i64; D]| -> Vector<D> {
         std::array::from_fn(|d| {
@@ -211,6 +239,48 @@ fn cap<const D: usize>(n: usize, dx: f64) -> Start<D> {
     let sides = std::array::from_fn(|d| (hi[d] - lo[d] + 1) as usize);
     let origin = std::array::from_fn(|d| if d == 0 { 0.5 * dx } else { 0.0 });
     (fluid, sides, origin, pos(&lo), pos(&hi))
+}
+
+/// The region a packed start keeps to: the block's volume of n·Δx^D (its sites ± Δx/2, except
+/// on the wall side, where the first sites' plane x = Δx/2 keeps the fluid–wall gap of the
+/// lattice and the far side gets the half spacing instead), or the spherical cap of n·Δx^D and
+/// contact angle `theta` (rad) on the plane x = Δx/2.
+fn start_region<const D: usize>(
+    shape: StartShape,
+    theta: f64,
+    n: usize,
+    dx: f64,
+    first: Vector<D>,
+    last: Vector<D>,
+) -> packing::Region<D> {
+    match shape {
+        StartShape::Block => packing::Region::Box {
+            lo: std::array::from_fn(|d| {
+                if d == 0 {
+                    first[d]
+                } else {
+                    first[d] - 0.5 * dx
+                }
+            }),
+            hi: std::array::from_fn(|d| {
+                if d == 0 {
+                    last[d] + dx
+                } else {
+                    last[d] + 0.5 * dx
+                }
+            }),
+        },
+        StartShape::Cap => {
+            let r = cap_radius(D, n, theta) * dx;
+            let mut centre = [0.0; D];
+            centre[0] = 0.5 * dx - r * theta.cos();
+            packing::Region::HalfBall {
+                centre,
+                radius: r,
+                x_min: 0.5 * dx,
+            }
+        }
+    }
 }
 
 /// Build the scene of a validated configuration.
@@ -236,7 +306,7 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
     }
     let (mut fluid, sides, origin, first, last) = match cfg.scene.start {
         StartShape::Block => block::<D>(n, dx),
-        StartShape::Cap => cap::<D>(n, dx),
+        StartShape::Cap => cap::<D>(n, dx, cfg.scene.cap_angle_deg.to_radians()),
     };
     let mut rng = SplitMix64(cfg.scene.seed);
     let jitter = cfg.scene.jitter * dx;
@@ -247,7 +317,15 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             }
         }
     }
-    let (lo, hi) = crate::sph::vector::bounds(&fluid);
+    let packed = cfg.scene.pack_iterations > 0;
+    let (mut lo, mut hi) = crate::sph::vector::bounds(&fluid);
+    if packed {
+        // a packed start stays in its region, within half a spacing of the sites
+        for d in 0..D {
+            lo[d] -= 0.5 * dx;
+            hi[d] += 0.5 * dx;
+        }
+    }
     let margin = cfg.run.domain_margin_m;
     let w = &cfg.wall;
     let (wall, limits) = if w.enabled {
@@ -307,6 +385,28 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
         };
         (Vec::new(), limits)
     };
+    if packed {
+        let target = packing::Target {
+            n0: cfg.fluid.rho0 / cfg.scene.particle_mass_kg,
+            fixed: &wall,
+            fixed_weight: cfg.wall.mass_ratio,
+        };
+        packing::pack(
+            &mut fluid,
+            &start_region::<D>(
+                cfg.scene.start,
+                cfg.scene.cap_angle_deg.to_radians(),
+                n,
+                dx,
+                first,
+                last,
+            ),
+            &KernelChoice::new(cfg.sph.kernel, h),
+            dx,
+            cfg.scene.pack_iterations,
+            &target,
+        );
+    }
     Ok(Scene {
         fluid,
         wall,
@@ -345,6 +445,101 @@ mod tests {
     /// The cap start: the mass's particle count on distinct lattice sites in the liquid half,
     /// a half ball (every site within its radius plus one spacing, and the sites of a shell
     /// either all in or the last ones taken), and the wall still covering it.
+    /// A cap start of angle θ has the spherical cap's height R(1 − cos θ) and footprint
+    /// radius R sin θ (R from [`cap_radius`]) to within a spacing, in 2D and 3D, on both sides
+    /// of 90°.
+    #[test]
+    fn a_cap_start_has_its_contact_angle() {
+        for (dim, theta) in [(3, 60.0f64), (3, 130.0), (2, 45.0), (2, 120.0)] {
+            let mut cfg = Config::defaults(dim).unwrap();
+            cfg.scene.jitter = 0.0;
+            cfg.scene.start = StartShape::Cap;
+            cfg.scene.cap_angle_deg = theta;
+            let (pts, dx): (Vec<Vec<f64>>, f64) = if dim == 3 {
+                let sc = build::<3>(&cfg).unwrap();
+                (sc.fluid.iter().map(|p| p.to_vec()).collect(), sc.dx)
+            } else {
+                let sc = build::<2>(&cfg).unwrap();
+                (sc.fluid.iter().map(|p| p.to_vec()).collect(), sc.dx)
+            };
+            let r = cap_radius(dim, pts.len(), theta.to_radians()) * dx;
+            let height = pts.iter().map(|p| p[0]).fold(0.0, f64::max) + 0.5 * dx;
+            let foot = pts
+                .iter()
+                .filter(|p| p[0] < dx)
+                .map(|p| p[1..].iter().map(|x| x * x).sum::<f64>().sqrt())
+                .fold(0.0, f64::max);
+            let (h_want, a_want) = (
+                r * (1.0 - theta.to_radians().cos()),
+                r * theta.to_radians().sin(),
+            );
+            assert!(
+                (height - h_want).abs() < dx,
+                "{dim}D {theta}°: height {height} vs {h_want}"
+            );
+            assert!(
+                (foot - a_want).abs() < dx,
+                "{dim}D {theta}°: footprint {foot} vs {a_want}"
+            );
+        }
+    }
+
+    /// A packed start keeps the count, stays in its region and off the wall, moves every
+    /// particle off the lattice sites, evens the summation density (wall included) and is
+    /// the same for the same seed.
+    #[test]
+    fn a_packed_start_stays_in_its_cap_and_evens_the_density() {
+        let mut cfg = Config::defaults(3).unwrap();
+        cfg.scene.start = StartShape::Cap;
+        cfg.scene.jitter = 0.45;
+        cfg.scene.pack_iterations = 200;
+        let sc = build::<3>(&cfg).unwrap();
+        let n = sc.fluid.len();
+        assert_eq!(n, particle_count(3, 10.0, cfg.scene.particle_mass_kg));
+        let dx = sc.dx;
+        let r = cap_radius(3, n, std::f64::consts::FRAC_PI_2) * dx;
+        for p in &sc.fluid {
+            assert!(p[0] >= 0.5 * dx - 1e-15, "{p:?}");
+            let q = [p[0] - 0.5 * dx, p[1], p[2]];
+            assert!(q.iter().map(|x| x * x).sum::<f64>().sqrt() <= r * (1.0 + 1e-12));
+        }
+        let k = KernelChoice::<3>::new(cfg.sph.kernel, cfg.sph.h);
+        let rho = |fluid: &[Vector<3>]| -> Vec<f64> {
+            let gf = crate::sph::neighbours::CellGrid::build(fluid, k.h());
+            let gw = crate::sph::neighbours::CellGrid::build(&sc.wall, k.h());
+            fluid
+                .iter()
+                .map(|p| {
+                    let (mut a, mut b) = (0.0, 0.0);
+                    gf.for_each_within(p, k.h(), |_, r| a += k.w(r));
+                    gw.for_each_within(p, k.h(), |_, r| b += k.w(r));
+                    cfg.scene.particle_mass_kg * (a + cfg.wall.mass_ratio * b) / cfg.fluid.rho0
+                })
+                .collect()
+        };
+        // interior: more than a support from the cap's surface and the wall's plane
+        let inner = |p: &Vector<3>| {
+            let q = [p[0] - 0.5 * dx, p[1], p[2]];
+            q.iter().map(|x| x * x).sum::<f64>().sqrt() < r - k.h() && p[0] > k.h()
+        };
+        let worst = |fluid: &[Vector<3>]| {
+            rho(fluid)
+                .iter()
+                .zip(fluid)
+                .filter(|(_, p)| inner(p))
+                .map(|(e, _)| (e - 1.0).abs())
+                .fold(0.0, f64::max)
+        };
+        cfg.scene.pack_iterations = 0;
+        let raw = build::<3>(&cfg).unwrap();
+        let (before, after) = (worst(&raw.fluid), worst(&sc.fluid));
+        // measured: 0.84 -> 0.0038
+        assert!(before > 0.5, "{before}");
+        assert!(after < 0.006, "{before} -> {after}");
+        cfg.scene.pack_iterations = 200;
+        assert_eq!(build::<3>(&cfg).unwrap().fluid, sc.fluid);
+    }
+
     fn cap_is_a_half_ball<const D: usize>(mass_mg: f64) {
         let mut cfg = Config::defaults(D).unwrap();
         cfg.scene.jitter = 0.0;
