@@ -11,6 +11,27 @@ pub struct Equilibrium {
     pub measured_deg: f64,
     pub spread_deg: f64,
     pub stable: bool,
+    /// with a cap start (`scene.start = "cap"`): the angle the drop stops at when started
+    /// [`BRACKET_DEG`] above Young's, so its contact line advances (θ_A), and below, so it
+    /// recedes (θ_R); `measured_deg` is then arccos of their cosines' mean and `spread_deg`
+    /// half the window θ_A − θ_R
+    #[serde(default)]
+    pub from_above_deg: Option<f64>,
+    #[serde(default)]
+    pub from_below_deg: Option<f64>,
+}
+
+/// How far above and below Young's angle a cap start begins (degrees), kept within the
+/// start's [20°, 160°]: a contact line pinned by the wall lattice stops short of the
+/// equilibrium on both sides, so the two runs bracket the hysteresis window.
+pub const BRACKET_DEG: f64 = 25.0;
+
+/// arccos of the mean of two angles' cosines (degrees): the equilibrium estimate from an
+/// advancing and a receding angle.
+pub fn mean_cosine_angle_deg(a_deg: f64, b_deg: f64) -> f64 {
+    (0.5 * (a_deg.to_radians().cos() + b_deg.to_radians().cos()))
+        .acos()
+        .to_degrees()
 }
 
 /// Young's angle (degrees) of a wall wetted everywhere at s_fw, with mean-field tensions:
@@ -26,29 +47,62 @@ pub fn young_angle_deg(cfg: &Config) -> f64 {
 
 /// Drops on a uniformly wetted wall without gravity at the effective strength ratios
 /// `ratios` = (s_fw M_fw)/(s_ff M_ff) (just s_fw/s_ff with one profile for both), s_fn = s_fw.
+/// A block start gives one run per ratio; a cap start two, begun [`BRACKET_DEG`] above and
+/// below Young's angle.
 pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> Vec<Equilibrium> {
     let k = if base.scene.dim == 3 { 4 } else { 3 };
     let moments = profile_moment(ff_profile(base), k) / profile_moment(fw_profile(base), k);
-    let tasks: Vec<EquilibriumTask> = ratios
-        .iter()
-        .map(|&r| {
-            let mut c = base.clone();
-            c.scene.mass_mg = mass_mg;
-            c.fluid.g = 0.0;
-            // with one profile for both the moments cancel exactly: s_fw = r·s_ff
-            let s = if ff_profile(base) == fw_profile(base) {
-                r * c.surface.s_ff
-            } else {
-                r * c.surface.s_ff * moments
-            };
-            c.surface.s_fw = s;
-            c.surface.s_fn = s;
-            c.run.t_end = t_end;
-            c.measure.angle_window = 0.25;
-            EquilibriumTask { cfg: c, ratio: r }
+    let bracket = base.scene.start == crate::config::StartShape::Cap;
+    let mut tasks: Vec<EquilibriumTask> = Vec::new();
+    for &r in ratios {
+        let mut c = base.clone();
+        c.scene.mass_mg = mass_mg;
+        c.fluid.g = 0.0;
+        // with one profile for both the moments cancel exactly: s_fw = r·s_ff
+        let s = if ff_profile(base) == fw_profile(base) {
+            r * c.surface.s_ff
+        } else {
+            r * c.surface.s_ff * moments
+        };
+        c.surface.s_fw = s;
+        c.surface.s_fn = s;
+        c.run.t_end = t_end;
+        c.measure.angle_window = 0.25;
+        if bracket {
+            let young = young_angle_deg(&c);
+            for side in [1.0, -1.0] {
+                let mut c = c.clone();
+                c.scene.cap_angle_deg = (young + side * BRACKET_DEG).clamp(20.0, 160.0);
+                tasks.push(EquilibriumTask { cfg: c, ratio: r });
+            }
+        } else {
+            tasks.push(EquilibriumTask { cfg: c, ratio: r });
+        }
+    }
+    let runs = crate::farm::map(&tasks, |_, _| {});
+    if !bracket {
+        return runs;
+    }
+    runs.chunks(2)
+        .map(|pair| {
+            let (above, below) = (&pair[0], &pair[1]);
+            let stable = above.stable && below.stable;
+            let (a, b) = (above.measured_deg, below.measured_deg);
+            Equilibrium {
+                ratio: above.ratio,
+                predicted_deg: above.predicted_deg,
+                measured_deg: if stable {
+                    mean_cosine_angle_deg(a, b)
+                } else {
+                    f64::NAN
+                },
+                spread_deg: if stable { 0.5 * (a - b) } else { f64::NAN },
+                stable,
+                from_above_deg: above.stable.then_some(a),
+                from_below_deg: below.stable.then_some(b),
+            }
         })
-        .collect();
-    crate::farm::map(&tasks, |_, _| {})
+        .collect()
 }
 
 /// One equilibrium run as a farm task: the drop of `cfg` (gravity off, s_fn = s_fw) at the
@@ -85,6 +139,8 @@ impl crate::farm::Work for EquilibriumTask {
                     measured_deg: m.0,
                     spread_deg: m.1,
                     stable: true,
+                    from_above_deg: None,
+                    from_below_deg: None,
                 }
             }
             _ => Equilibrium {
@@ -93,6 +149,8 @@ impl crate::farm::Work for EquilibriumTask {
                 measured_deg: f64::NAN,
                 spread_deg: f64::NAN,
                 stable: false,
+                from_above_deg: None,
+                from_below_deg: None,
             },
         }
     }
@@ -112,10 +170,17 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
             e.predicted_deg,
             "°",
             (0.0, 0.0),
-            format!(
-                "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; the two contact angles differ by ±{:.1}°",
-                e.spread_deg
-            ),
+            match (e.from_above_deg, e.from_below_deg) {
+                (Some(a), Some(b)) => format!(
+                    "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; started {BRACKET_DEG}° above \
+                     Young's the drop stops at {a:.1}° (advancing), below at {b:.1}° \
+                     (receding); θ = arccos of their cosines' mean"
+                ),
+                _ => format!(
+                    "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; the two contact angles differ by ±{:.1}°",
+                    e.spread_deg
+                ),
+            },
         );
         c.verdict = Verdict::judge(
             e.measured_deg
@@ -153,4 +218,17 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
         checks.push(c);
     }
     checks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mean_cosine_angle_is_symmetric_about_90_and_idempotent() {
+        assert!((mean_cosine_angle_deg(60.0, 120.0) - 90.0).abs() < 1e-12);
+        assert!((mean_cosine_angle_deg(130.0, 130.0) - 130.0).abs() < 1e-12);
+        // cos 48.4° = 0.664, cos 74.8° = 0.262: arccos 0.463 = 62.4°
+        assert!((mean_cosine_angle_deg(48.4, 74.8) - 62.42).abs() < 0.01);
+    }
 }

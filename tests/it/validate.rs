@@ -76,6 +76,28 @@ fn more_adhesion_gives_a_smaller_equilibrium_angle() {
     assert!((e[1].measured_deg - 114.9).abs() < 3.0, "{e:?}");
 }
 
+/// A liquid with a wettability: the packed cap start of `docs/physics/Q2-sum-lam6-pack.toml`
+/// begun 25° above and below Young's angle at s_fw = s_fn = 0.7 s_ff stops on either side of
+/// Young's 66.4°: the advancing run above it, the receding run below it, so Young's angle lies
+/// in the hysteresis window; the drop's angle answers to its adhesion, not to its start alone.
+#[test]
+fn a_packed_drop_brackets_youngs_angle_from_both_sides() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/physics/Q2-sum-lam6-pack.toml"
+    );
+    let cfg = Config::resolve(Some(3), Some(std::path::Path::new(file)), &[]).unwrap();
+    let e = validate::equilibrium(&cfg, 10.0, &[0.7], 0.02);
+    let (above, below) = (e[0].from_above_deg.unwrap(), e[0].from_below_deg.unwrap());
+    let young = e[0].predicted_deg;
+    assert!(above > young + 3.0 && below < young - 3.0, "{e:?}");
+    // measured at dca5455: 75.4° and 47.8° (the 0.08 s runs of seeds 1–3: 74.8 ± 1.2°, 48.4 ± 0.6°)
+    assert!(
+        (above - 75.4).abs() < 4.0 && (below - 47.8).abs() < 4.0,
+        "{e:?}"
+    );
+}
+
 #[test]
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
