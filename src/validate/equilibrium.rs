@@ -156,8 +156,9 @@ impl crate::farm::Work for EquilibriumTask {
     }
 }
 
-/// The equilibrium check's rows: each ratio's angle within 5° of Young's, and (with two or
-/// more ratios) the angle falling with the ratio.
+/// The equilibrium check's rows: each ratio's angle within 5° of Young's (bracketed: and the
+/// hysteresis window θ_A − θ_R at most [`BRACKET_DEG`], half the starts' span), and (with two
+/// or more ratios) the angle falling with the ratio.
 pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
     let mut checks = Vec::new();
     for e in eq {
@@ -182,10 +183,23 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
                 ),
             },
         );
+        // a bracketed drop that moved less than half-way from both starts is pinned: the
+        // midpoint of symmetric starts about Young's angle would then say nothing
+        let moved = match (e.from_above_deg, e.from_below_deg) {
+            (Some(a), Some(b)) => a - b <= BRACKET_DEG,
+            _ => true,
+        };
+        if !moved {
+            c.note.push_str(&format!(
+                "; pinned: the window θ_A − θ_R = {:.1}° is more than half the starts' {:.0}°",
+                2.0 * e.spread_deg,
+                2.0 * BRACKET_DEG
+            ));
+        }
         c.verdict = Verdict::judge(
             e.measured_deg
                 .is_finite()
-                .then(|| (e.measured_deg - e.predicted_deg).abs() <= 5.0),
+                .then(|| (e.measured_deg - e.predicted_deg).abs() <= 5.0 && moved),
         );
         checks.push(c);
     }
@@ -230,5 +244,27 @@ mod tests {
         assert!((mean_cosine_angle_deg(130.0, 130.0) - 130.0).abs() < 1e-12);
         // cos 48.4° = 0.664, cos 74.8° = 0.262: arccos 0.463 = 62.4°
         assert!((mean_cosine_angle_deg(48.4, 74.8) - 62.42).abs() < 0.01);
+    }
+
+    /// A bracketed drop passes within 5° of Young's with a window of at most half the starts'
+    /// span; one that hardly left its starts fails even though their midpoint is Young's.
+    #[test]
+    fn a_pinned_bracket_fails_however_near_its_midpoint_is() {
+        let row = |above: f64, below: f64| Equilibrium {
+            ratio: 0.5,
+            predicted_deg: 90.0,
+            measured_deg: mean_cosine_angle_deg(above, below),
+            spread_deg: 0.5 * (above - below),
+            stable: true,
+            from_above_deg: Some(above),
+            from_below_deg: Some(below),
+        };
+        let v = |e: Equilibrium| equilibrium_checks(&[e])[0].verdict;
+        assert_eq!(v(row(101.4, 81.9)), Verdict::Pass);
+        assert_eq!(v(row(114.1, 67.9)), Verdict::Warn);
+        // midpoint 87.1°, window 26°
+        assert_eq!(v(row(100.0, 74.0)), Verdict::Warn);
+        // a narrow window 12° off
+        assert_eq!(v(row(104.0, 100.0)), Verdict::Warn);
     }
 }
