@@ -204,6 +204,10 @@ pub struct WallConfig {
     /// whole interaction, repulsion included, which is what Young's mean-field relation
     /// cos θ = 2r − 1 presumes (false: the thesis's full push)
     pub scaled_push: bool,
+    /// a free-slip wall: no viscous term between fluid and wall particles, so the wall resists
+    /// the fluid's motion along it only through the pressure and pair forces (false: the
+    /// viscous no-slip coupling, the thesis's)
+    pub slip: bool,
 }
 
 /// The run.
@@ -357,6 +361,7 @@ impl Config {
                 pressure: crate::sph::wall::WallPressure::Summation,
                 mass_ratio: 1.0,
                 scaled_push: false,
+                slip: false,
             },
             run: RunConfig {
                 t_end,

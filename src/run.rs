@@ -260,6 +260,7 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         wall_pressure: cfg.wall.pressure,
         push_fw: push(cfg.surface.s_fw),
         push_fn: push(cfg.surface.s_fn),
+        wall_slip: cfg.wall.slip,
         fw_fixed_core: cfg.surface.fw_fixed_core,
         fluid_pressure_floor: cfg.sph.clamp_negative_pressure,
         exact_sums: cfg.sph.exact_sums,

@@ -61,6 +61,8 @@ pub struct Params<const D: usize> {
     /// thesis's; s_fw/s_ff and s_fn/s_ff with `wall.scaled_push`)
     pub push_fw: f64,
     pub push_fn: f64,
+    /// a free-slip wall: no viscous fluid–wall term (`wall.slip`)
+    pub wall_slip: bool,
     /// the fluid–wall profile's repulsive part at k_ff (`surface.fw_fixed_core`)
     pub fw_fixed_core: bool,
     /// clamp the fluid's pressure at zero (`sph.clamp_negative_pressure`)
@@ -998,7 +1000,7 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
             let rij = sub(pi, &wall.pos[j]);
             let rhoj = wall.rho[j];
             let mut coef = pterm_i + wall.p_rho2[j];
-            if VISC {
+            if VISC && !prm.wall_slip {
                 coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
             }
             let wet = wall.wet[j];
@@ -1106,9 +1108,11 @@ mod tests {
 
     /// The accelerations the step computed, against every pair term evaluated twice, once from
     /// each side, summed in list order (the form of eq. 3.22 before the third-law pass): they
-    /// must agree bit for bit, for both force profiles, viscosity on and the wall wetted.
-    fn third_law_pass_matches_the_double_evaluation(profile: &str) {
+    /// must agree bit for bit, for both force profiles, viscosity on and the wall wetted; with
+    /// `slip` the wall pairs have no viscous term (`wall.slip`).
+    fn third_law_pass_matches_the_double_evaluation(profile: &str, slip: bool) {
         let sets = [
+            format!("wall.slip={slip}"),
             "scene.mass_mg=10".to_string(),
             "sph.alpha_visc=0.3".to_string(),
             "fluid.c=12".to_string(),
@@ -1144,9 +1148,12 @@ mod tests {
             for (&j, &r) in js.iter().zip(rs) {
                 let j = j as usize;
                 let rij = sub(&f.pos[i], &w.pos[j]);
-                let coef = f.p_rho2[i]
-                    + w.p[j] / (w.rho[j] * w.rho[j])
-                    + visc.pi(dot(&f.vel[i], &rij), r * r, f.rho[i], w.rho[j]);
+                let viscous = if slip {
+                    0.0
+                } else {
+                    visc.pi(dot(&f.vel[i], &rij), r * r, f.rho[i], w.rho[j])
+                };
+                let coef = f.p_rho2[i] + w.p[j] / (w.rho[j] * w.rho[j]) + viscous;
                 let kk = if w.wet[j] { prm.k_fw } else { prm.k_fn };
                 let s = -prm.m_wall * coef * k.dw_dr(r) - kk * prm.fw_profile.f(r * inv_h);
                 axpy(&mut sum, s / r, &rij);
@@ -1162,11 +1169,16 @@ mod tests {
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_thesis_profile() {
-        third_law_pass_matches_the_double_evaluation("thesis");
+        third_law_pass_matches_the_double_evaluation("thesis", false);
+    }
+
+    #[test]
+    fn a_slip_wall_has_no_viscous_term() {
+        third_law_pass_matches_the_double_evaluation("thesis", true);
     }
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_tartakovsky_profile() {
-        third_law_pass_matches_the_double_evaluation("tartakovsky");
+        third_law_pass_matches_the_double_evaluation("tartakovsky", false);
     }
 }
