@@ -127,6 +127,12 @@ pub struct SphConfig {
     pub beta_visc: f64,
     /// kinematic viscosity ν of the `laminar` viscosity (m²/s; water: 1e-6)
     pub nu: f64,
+    /// a smaller (or larger) laminar ν (m²/s) until `nu_start_until_s`: an agitated start in
+    /// which the drop's contact line finds its place before water's ν brings it to rest
+    /// (docs/physics.md, finding 11); 0 = `nu` throughout
+    pub nu_start: f64,
+    /// how long `nu_start` acts (s); 0 = not at all
+    pub nu_start_until_s: f64,
     /// `summation` (ρᵢ = Σ mⱼWᵢⱼ, the thesis's) or `continuity` (dρ/dt integrated)
     pub density: crate::sph::density::DensityKind,
     /// δ-SPH density diffusion coefficient of the `continuity` density (0 = none; usual 0.1)
@@ -333,6 +339,8 @@ impl Config {
                 alpha_visc: 0.1,
                 beta_visc: 0.0,
                 nu: 1e-6,
+                nu_start: 0.0,
+                nu_start_until_s: 0.0,
                 density: crate::sph::density::DensityKind::Summation,
                 delta: 0.0,
                 shifting: 0.0,
@@ -483,6 +491,21 @@ impl Config {
         in_range("sph.skin", self.sph.skin, 0.0, 1.0)?;
         non_negative("sph.beta_visc", self.sph.beta_visc)?;
         positive("sph.nu", self.sph.nu)?;
+        non_negative("sph.nu_start", self.sph.nu_start)?;
+        non_negative("sph.nu_start_until_s", self.sph.nu_start_until_s)?;
+        if self.sph.nu_start_until_s > 0.0 {
+            if self.sph.viscosity != crate::sph::viscosity::ViscosityKind::Laminar {
+                return Err(invalid(
+                    "sph.nu_start_until_s needs sph.viscosity = \"laminar\" (ν is the laminar viscosity's)",
+                ));
+            }
+            if self.sph.nu_start <= 0.0 {
+                return Err(invalid(format!(
+                    "sph.nu_start must be > 0 when sph.nu_start_until_s = {} starts with it",
+                    self.sph.nu_start_until_s
+                )));
+            }
+        }
         for (n, v, hi) in [
             ("sph.delta", self.sph.delta, 1.0),
             ("sph.shifting", self.sph.shifting, 1.0),

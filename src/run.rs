@@ -239,6 +239,17 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
             ),
             ViscosityKind::Laminar => Monaghan::laminar(cfg.sph.nu, D, cfg.fluid.c, cfg.sph.h),
         },
+        visc_start: Monaghan::laminar(
+            if cfg.sph.nu_start > 0.0 {
+                cfg.sph.nu_start
+            } else {
+                cfg.sph.nu
+            },
+            D,
+            cfg.fluid.c,
+            cfg.sph.h,
+        ),
+        visc_start_until: cfg.sph.nu_start_until_s,
         ff_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_ff),
         fw_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_fw),
         k_ff: unit.accel_coefficient(cfg.surface.s_ff, m, D),
@@ -805,6 +816,69 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `sph.nu_start` acts until `sph.nu_start_until_s` and `sph.nu` after; without it the
+    /// start's viscosity is the run's, whatever t.
+    #[test]
+    fn the_start_viscosity_acts_until_its_time_and_water_s_after() {
+        let sets = |extra: &[&str]| -> Vec<String> {
+            let mut v = vec!["sph.viscosity=laminar".to_string(), "sph.nu=1e-6".into()];
+            v.extend(extra.iter().map(|s| s.to_string()));
+            v
+        };
+        let cfg = Config::resolve(
+            Some(3),
+            None,
+            &sets(&["sph.nu_start=1e-7", "sph.nu_start_until_s=0.05"]),
+        )
+        .unwrap();
+        let sc = scene::build::<3>(&cfg).unwrap();
+        let p = params(&cfg, &sc);
+        let (c, h) = (cfg.fluid.c, cfg.sph.h);
+        assert_eq!(p.visc_at(0.0), Monaghan::laminar(1e-7, 3, c, h));
+        assert_eq!(p.visc_at(0.049), Monaghan::laminar(1e-7, 3, c, h));
+        assert_eq!(p.visc_at(0.05), Monaghan::laminar(1e-6, 3, c, h));
+        assert_eq!(p.visc_at(1.0), p.visc);
+        let plain = Config::resolve(Some(3), None, &sets(&[])).unwrap();
+        let p = params(&plain, &sc);
+        assert_eq!(p.visc_at(0.0), p.visc);
+        for (extra, want) in [
+            (
+                vec!["sph.nu_start_until_s=0.05"],
+                "sph.nu_start must be > 0",
+            ),
+            (vec!["sph.nu_start=-1"], "sph.nu_start"),
+        ] {
+            let e = Config::resolve(Some(3), None, &sets(&extra))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        let e = Config::resolve(
+            Some(3),
+            None,
+            &[
+                "sph.nu_start=1e-7".into(),
+                "sph.nu_start_until_s=0.05".into(),
+            ],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("needs sph.viscosity = \"laminar\""), "{e}");
+        // the solver runs with it: ν = 1e-7 at the start is the run of ν = 1e-7, bit for bit,
+        // and not the run of ν = 1e-6
+        let run = |extra: &[&str]| {
+            let cfg = Config::resolve(Some(3), None, &sets(extra)).unwrap();
+            let (mut sim, _) = setup::<3>(&cfg).unwrap();
+            for _ in 0..20 {
+                sim.step().unwrap();
+            }
+            sim.fluid.pos
+        };
+        let started = run(&["sph.nu_start=1e-7", "sph.nu_start_until_s=1"]);
+        assert_eq!(started, run(&["sph.nu=1e-7"]));
+        assert_ne!(started, run(&[]));
+    }
 
     #[test]
     fn the_scaled_push_is_the_wall_strength_over_the_fluids() {

@@ -25,6 +25,9 @@ pub struct Params<const D: usize> {
     pub kernel: KernelChoice<D>,
     pub eos: Tait,
     pub visc: Monaghan,
+    /// the viscosity until `visc_start_until` (s) (`sph.nu_start`), `visc` after
+    pub visc_start: Monaghan,
+    pub visc_start_until: f64,
     /// the pairwise force's profiles: fluid–fluid and fluid–wall
     pub ff_profile: PairProfile,
     pub fw_profile: PairProfile,
@@ -79,6 +82,18 @@ pub struct Params<const D: usize> {
     pub cfl_sound: f64,
     pub cfl_force: f64,
     pub limits: Limits<D>,
+}
+
+impl<const D: usize> Params<D> {
+    /// The viscosity acting at time `t`: the start's until `visc_start_until`, then `visc`.
+    #[inline]
+    pub fn visc_at(&self, t: f64) -> Monaghan {
+        if t < self.visc_start_until {
+            self.visc_start
+        } else {
+            self.visc
+        }
+    }
 }
 
 /// What counts as a blown-up run, and where the wall ends.
@@ -321,7 +336,7 @@ impl<const D: usize> Simulation<D> {
     ) -> Result<Self, Instability> {
         let h = params.kernel.h();
         let plan = Plan {
-            viscosity: params.visc.is_active(),
+            viscosity: params.visc.is_active() || params.visc_start_until > 0.0,
             cohesion: params.k_ff != 0.0,
             wall: !wall_pos.is_empty(),
             adhesion: !wall_pos.is_empty() && (params.k_fw != 0.0 || params.k_fn != 0.0),
@@ -884,7 +899,7 @@ impl<const D: usize> Simulation<D> {
     fn forces<K: Kernel<D>, const VISC: bool, const COHESION: bool>(&mut self, k: K) {
         let prm = &self.params;
         let inv_h = 1.0 / k.h();
-        let visc = prm.visc;
+        let visc = prm.visc_at(self.t);
         let (m, k_ff, profile) = (prm.m_fluid, prm.k_ff, prm.ff_profile);
         let (pos, vel, rho, p_rho2) = (
             &self.fluid.pos,
@@ -920,6 +935,7 @@ impl<const D: usize> Simulation<D> {
             params: prm,
             wall: &self.wall,
             adhesion: self.plan.adhesion,
+            visc,
             inv_h,
         });
         // 1.0 · g is g to the bit, so the full gravity needs no branch of its own
@@ -971,6 +987,8 @@ struct WallPairs<'a, const D: usize, K: Kernel<D>> {
     params: &'a Params<D>,
     wall: &'a Wall<D>,
     adhesion: bool,
+    /// the viscosity of this step ([`Params::visc_at`])
+    visc: Monaghan,
     /// 1/h
     inv_h: f64,
 }
@@ -991,7 +1009,7 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
         rs: &[f64],
     ) {
         let prm = self.params;
-        let (k, visc, wall, inv_h) = (self.kernel, prm.visc, self.wall, self.inv_h);
+        let (k, visc, wall, inv_h) = (self.kernel, self.visc, self.wall, self.inv_h);
         for (&j, &r) in js.iter().zip(rs) {
             let j = j as usize;
             if r <= 0.0 {

@@ -24,7 +24,7 @@ pub enum ViscosityKind {
 }
 
 /// The viscous term's coefficients.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Monaghan {
     pub alpha: f64,
     pub beta: f64,
