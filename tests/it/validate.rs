@@ -98,6 +98,27 @@ fn a_packed_drop_brackets_youngs_angle_from_both_sides() {
     );
 }
 
+/// The agitated start closes the hysteresis window: at s_fw = s_fn = 0.5 s_ff the packed drop
+/// begun 25° above and below Young's 90° stops 21° apart with water's viscosity throughout, and
+/// within a few degrees of each other with ν = 1e-7 for its first 15 ms (0.03 s runs; measured
+/// at 9cba272: 102.5° / 81.5° and 92.4° / 96.7°).
+#[test]
+fn an_agitated_start_closes_the_hysteresis_window() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/physics/Q2-sum-lam6-anneal.toml"
+    );
+    let window = |until: &str| {
+        let sets = [format!("sph.nu_start_until_s={until}")];
+        let cfg = Config::resolve(Some(3), Some(std::path::Path::new(file)), &sets).unwrap();
+        let e = validate::equilibrium(&cfg, 10.0, &[0.5], 0.03);
+        (e[0].from_above_deg.unwrap() - e[0].from_below_deg.unwrap()).abs()
+    };
+    let (quiet, agitated) = (window("0"), window("0.015"));
+    assert!(quiet > 15.0, "water's ν throughout: window {quiet}°");
+    assert!(agitated < 7.0, "agitated start: window {agitated}°");
+}
+
 #[test]
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
