@@ -15,6 +15,7 @@ pub mod output;
 pub mod regress;
 pub mod report;
 pub mod results;
+pub mod rng;
 pub mod run;
 pub mod scene;
 pub mod sph;

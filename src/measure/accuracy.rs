@@ -484,7 +484,7 @@ mod tests {
     #[ignore = "a measurement: prints the consistent set's spread (about a minute)"]
     fn consistent_set() {
         let n = 15.0;
-        let mut rng = crate::measure::SplitMix64::new(9);
+        let mut rng = crate::rng::SplitMix64::new(9);
         println!(
             "| θA / θR (°) | lattice offset | consistent profiles | θA error range (°) | θR error range (°) | sd θA / θR (°) |"
         );

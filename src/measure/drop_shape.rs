@@ -1239,7 +1239,7 @@ impl DropShape {
         field: &Field,
         kern: &PlaneKernel,
         fit: &Fit,
-        rng: &mut super::SplitMix64,
+        rng: &mut crate::rng::SplitMix64,
     ) -> Option<(f64, f64)> {
         let mut a = Vec::new();
         let mut r = Vec::new();
@@ -1303,7 +1303,7 @@ impl DropShape {
         }
         let picked = pick_frames(frames.len(), self.max_frames);
         let kern = PlaneKernel::shared(D, self.smoothing);
-        let mut rng = super::SplitMix64::new(self.seed);
+        let mut rng = crate::rng::SplitMix64::new(self.seed);
         let mut sections: Vec<Fit> = Vec::new();
         let mut mid: Vec<MidPlane> = Vec::new();
         let mut first_error = None;

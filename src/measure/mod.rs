@@ -400,36 +400,3 @@ pub fn section<const D: usize>(pts: &[[f64; D]], slab_width: f64) -> Vec<[f64; 2
     .profile(pts)
     .0
 }
-
-/// SplitMix64, seeded, with the draws the bootstrap needs.
-pub(crate) struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub(crate) fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// Uniform in [0, 1).
-    pub(crate) fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A Poisson(1) count, by inversion.
-    pub(crate) fn poisson1(&mut self) -> f64 {
-        let u = self.uniform();
-        let mut k = 0.0;
-        let mut p = (-1.0f64).exp();
-        let mut cdf = p;
-        while u > cdf && k < 20.0 {
-            k += 1.0;
-            p /= k;
-            cdf += p;
-        }
-        k
-    }
-}

@@ -19,8 +19,8 @@
 //! (so contact points fall anywhere between rows) and a seeded uniform jitter of ±`jitter` per
 //! coordinate (the solver's `scene.jitter`).
 
-use super::SplitMix64;
 use super::young_laplace::Profile;
+use crate::rng::SplitMix64;
 
 /// A 2D Young–Laplace droplet of unit contact length on the wall x = 0, contact points at
 /// heights ∓½.

@@ -101,21 +101,6 @@ pub struct Scene<const D: usize> {
     pub limits: Limits<D>,
 }
 
-/// SplitMix64: a tiny, fixed, seedable generator, so a seed means the same jitter in every
-/// version of every dependency.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// A start's lattice sites (before jitter), its extent in sites per axis, the lattice's origin
 /// (a site's coordinate is origin + k·Δx) and its first and last site coordinates per axis.
 type Start<const D: usize> = (Vec<Vector<D>>, [usize; D], Vector<D>, Vector<D>, Vector<D>);
@@ -308,12 +293,12 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
         StartShape::Block => block::<D>(n, dx),
         StartShape::Cap => cap::<D>(n, dx, cfg.scene.cap_angle_deg.to_radians()),
     };
-    let mut rng = SplitMix64(cfg.scene.seed);
+    let mut rng = crate::rng::SplitMix64::new(cfg.scene.seed);
     let jitter = cfg.scene.jitter * dx;
     if jitter > 0.0 {
         for p in &mut fluid {
             for x in p.iter_mut() {
-                *x += jitter * (2.0 * rng.next_f64() - 1.0);
+                *x += jitter * (2.0 * rng.uniform() - 1.0);
             }
         }
     }

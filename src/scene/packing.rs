@@ -179,14 +179,14 @@ mod tests {
     fn packing_evens_the_density_and_breaks_the_lattice() {
         let dx = 1.0;
         let sides = [10usize, 11, 12];
-        let mut rng = super::super::SplitMix64(7);
+        let mut rng = crate::rng::SplitMix64::new(7);
         let mut pts: Vec<Vector<3>> = Vec::new();
         for k in 0..sides[2] {
             for j in 0..sides[1] {
                 for i in 0..sides[0] {
                     let site = [i as f64 + 0.5, j as f64, k as f64];
                     pts.push(std::array::from_fn(|d| {
-                        site[d] + 0.45 * (2.0 * rng.next_f64() - 1.0)
+                        site[d] + 0.45 * (2.0 * rng.uniform() - 1.0)
                     }));
                 }
             }
