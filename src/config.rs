@@ -296,6 +296,44 @@ fn first_bad_key(defaults: &Config, table: &toml::Table) -> Option<(String, toml
     None
 }
 
+/// A value check's error unless v is a finite positive number.
+fn positive(name: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(format!(
+            "{name} must be a positive number (got {v})"
+        )))
+    }
+}
+
+/// … unless v is finite and ≥ 0.
+fn non_negative(name: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(format!("{name} must be ≥ 0 (got {v})")))
+    }
+}
+
+/// … unless v is finite and in [lo, hi].
+fn in_range(name: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(invalid(format!("{name} must be in [{lo}, {hi}] (got {v})")))
+    }
+}
+
+/// … unless v is finite.
+fn finite(name: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(format!("{name} must be finite (got {v})")))
+    }
+}
+
 impl Config {
     /// The thesis's parameters for `dim` (tables 4.1 and 4.5) with this tool's choices for what
     /// the thesis leaves open (jitter, wall extent, wet rule, viscosity, s reading).
@@ -406,36 +444,17 @@ impl Config {
 
     /// Check every field once; the message names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        fn positive(name: &str, v: f64) -> Result<(), ConfigError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(format!(
-                    "{name} must be a positive number (got {v})"
-                )))
-            }
-        }
-        fn non_negative(name: &str, v: f64) -> Result<(), ConfigError> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(format!("{name} must be ≥ 0 (got {v})")))
-            }
-        }
-        fn in_range(name: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(invalid(format!("{name} must be in [{lo}, {hi}] (got {v})")))
-            }
-        }
-        fn finite(name: &str, v: f64) -> Result<(), ConfigError> {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(invalid(format!("{name} must be finite (got {v})")))
-            }
-        }
+        self.validate_scene()?;
+        self.validate_fluid()?;
+        self.validate_sph()?;
+        self.validate_surface()?;
+        self.validate_wall()?;
+        self.validate_run()?;
+        self.validate_measure()
+    }
+
+    /// `scene.*`.
+    fn validate_scene(&self) -> Result<(), ConfigError> {
         let s = &self.scene;
         if s.dim != 2 && s.dim != 3 {
             return Err(invalid(format!("scene.dim must be 2 or 3 (got {})", s.dim)));
@@ -461,6 +480,11 @@ impl Config {
                 s.cap_angle_deg
             )));
         }
+        Ok(())
+    }
+
+    /// `fluid.*`.
+    fn validate_fluid(&self) -> Result<(), ConfigError> {
         positive("fluid.rho0", self.fluid.rho0)?;
         positive("fluid.c", self.fluid.c)?;
         if !(1..=15).contains(&self.fluid.gamma) {
@@ -470,6 +494,11 @@ impl Config {
             )));
         }
         finite("fluid.g", self.fluid.g)?;
+        Ok(())
+    }
+
+    /// `sph.*`, the cores' fractions and the spacing against the support.
+    fn validate_sph(&self) -> Result<(), ConfigError> {
         positive("sph.h", self.sph.h)?;
         if !(self.sph.h_over_dx >= 1.0 && self.sph.h_over_dx <= 6.0) {
             return Err(invalid(format!(
@@ -527,6 +556,11 @@ impl Config {
                 self.sph.h
             )));
         }
+        Ok(())
+    }
+
+    /// `surface.*` strengths.
+    fn validate_surface(&self) -> Result<(), ConfigError> {
         for (n, v) in [
             ("surface.s_ff", self.surface.s_ff),
             ("surface.s_fw", self.surface.s_fw),
@@ -534,6 +568,12 @@ impl Config {
         ] {
             finite(n, v)?;
         }
+        Ok(())
+    }
+
+    /// `wall.*`, when the wall is on.
+    fn validate_wall(&self) -> Result<(), ConfigError> {
+        let dx = self.dx();
         let w = &self.wall;
         if w.enabled {
             if (w.layers as f64) * dx < self.sph.h * (1.0 - 1e-9) {
@@ -562,6 +602,11 @@ impl Config {
                 )));
             }
         }
+        Ok(())
+    }
+
+    /// `run.*`.
+    fn validate_run(&self) -> Result<(), ConfigError> {
         let r = &self.run;
         positive("run.t_end", r.t_end)?;
         non_negative("run.t_gravity", r.t_gravity)?;
@@ -577,6 +622,11 @@ impl Config {
         positive("run.sample_dt", r.sample_dt)?;
         positive("run.max_compression", r.max_compression)?;
         positive("run.domain_margin_m", r.domain_margin_m)?;
+        Ok(())
+    }
+
+    /// `measure.*`.
+    fn validate_measure(&self) -> Result<(), ConfigError> {
         let m = &self.measure;
         positive("measure.slab_width_dx", m.slab_width_dx)?;
         positive("measure.status_threshold_mm_s", m.status_threshold_mm_s)?;
