@@ -268,52 +268,20 @@ fn start_region<const D: usize>(
     }
 }
 
-/// Build the scene of a validated configuration.
-pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
-    assert_eq!(cfg.scene.dim, D, "scene built for the wrong dimension");
-    let dx = cfg.dx();
+/// The wall's particles (rows on the fluid's lattice from `wall.below_m` under the start to
+/// `wall.above_m` over it, `wall.layers` deep) and the run's limits; without a wall only the
+/// limits, a margin around the fluid's extent `lo`, `hi`.
+fn wall_and_limits<const D: usize>(
+    cfg: &Config,
+    origin: Vector<D>,
+    (first, last): (Vector<D>, Vector<D>),
+    (lo, hi): (Vector<D>, Vector<D>),
+    dx: f64,
+) -> (Vec<Vector<D>>, Limits<D>) {
     let h = cfg.sph.h;
-    let n = if cfg.scene.n_particles > 0 {
-        cfg.scene.n_particles
-    } else {
-        particle_count(D, cfg.scene.mass_mg, cfg.scene.particle_mass_kg)
-    };
-    if n < 2 {
-        return Err(ConfigError::Invalid(format!(
-            "scene: {} mg gives {n} particle(s); at least 2 are needed",
-            cfg.scene.mass_mg
-        )));
-    }
-    if n > 5_000_000 {
-        return Err(ConfigError::Invalid(format!(
-            "scene: {n} particles is more than this tool handles (5e6)"
-        )));
-    }
-    let (mut fluid, sides, origin, first, last) = match cfg.scene.start {
-        StartShape::Block => block::<D>(n, dx),
-        StartShape::Cap => cap::<D>(n, dx, cfg.scene.cap_angle_deg.to_radians()),
-    };
-    let mut rng = crate::rng::SplitMix64::new(cfg.scene.seed);
-    let jitter = cfg.scene.jitter * dx;
-    if jitter > 0.0 {
-        for p in &mut fluid {
-            for x in p.iter_mut() {
-                *x += jitter * (2.0 * rng.uniform() - 1.0);
-            }
-        }
-    }
-    let packed = cfg.scene.pack_iterations > 0;
-    let (mut lo, mut hi) = crate::sph::vector::bounds(&fluid);
-    if packed {
-        // a packed start stays in its region, within half a spacing of the sites
-        for d in 0..D {
-            lo[d] -= 0.5 * dx;
-            hi[d] += 0.5 * dx;
-        }
-    }
     let margin = cfg.run.domain_margin_m;
     let w = &cfg.wall;
-    let (wall, limits) = if w.enabled {
+    if w.enabled {
         // wall rows on the fluid's lattice, from below_m under the block to above_m over it
         let up = D - 1;
         let k_of = |z: f64, d: usize| ((z - origin[d]) / dx).round() as i64;
@@ -369,7 +337,53 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             wall_end: None,
         };
         (Vec::new(), limits)
+    }
+}
+
+/// Build the scene of a validated configuration.
+pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
+    assert_eq!(cfg.scene.dim, D, "scene built for the wrong dimension");
+    let dx = cfg.dx();
+    let h = cfg.sph.h;
+    let n = if cfg.scene.n_particles > 0 {
+        cfg.scene.n_particles
+    } else {
+        particle_count(D, cfg.scene.mass_mg, cfg.scene.particle_mass_kg)
     };
+    if n < 2 {
+        return Err(ConfigError::Invalid(format!(
+            "scene: {} mg gives {n} particle(s); at least 2 are needed",
+            cfg.scene.mass_mg
+        )));
+    }
+    if n > 5_000_000 {
+        return Err(ConfigError::Invalid(format!(
+            "scene: {n} particles is more than this tool handles (5e6)"
+        )));
+    }
+    let (mut fluid, sides, origin, first, last) = match cfg.scene.start {
+        StartShape::Block => block::<D>(n, dx),
+        StartShape::Cap => cap::<D>(n, dx, cfg.scene.cap_angle_deg.to_radians()),
+    };
+    let mut rng = crate::rng::SplitMix64::new(cfg.scene.seed);
+    let jitter = cfg.scene.jitter * dx;
+    if jitter > 0.0 {
+        for p in &mut fluid {
+            for x in p.iter_mut() {
+                *x += jitter * (2.0 * rng.uniform() - 1.0);
+            }
+        }
+    }
+    let packed = cfg.scene.pack_iterations > 0;
+    let (mut lo, mut hi) = crate::sph::vector::bounds(&fluid);
+    if packed {
+        // a packed start stays in its region, within half a spacing of the sites
+        for d in 0..D {
+            lo[d] -= 0.5 * dx;
+            hi[d] += 0.5 * dx;
+        }
+    }
+    let (wall, limits) = wall_and_limits::<D>(cfg, origin, (first, last), (lo, hi), dx);
     if packed {
         let target = packing::Target {
             n0: cfg.fluid.rho0 / cfg.scene.particle_mass_kg,
