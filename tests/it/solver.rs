@@ -83,8 +83,10 @@ fn internal_forces_conserve_momentum_without_wall_and_gravity() {
     assert!(scale > 1e-4, "the block should move (max |v| = {scale})");
 }
 
-fn final_positions(threads: usize) -> Vec<[f64; 2]> {
-    let c = cfg(2, &["scene.mass_mg=10.0"]);
+fn final_positions(threads: usize, sets: &[&str]) -> Vec<[f64; 2]> {
+    let mut all = vec!["scene.mass_mg=10.0"];
+    all.extend_from_slice(sets);
+    let c = cfg(2, &all);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -101,11 +103,23 @@ fn final_positions(threads: usize) -> Vec<[f64; 2]> {
 
 #[test]
 fn results_do_not_depend_on_thread_count_or_repetition() {
-    let a = final_positions(1);
-    let b = final_positions(2);
-    let c = final_positions(2);
+    let a = final_positions(1, &[]);
+    let b = final_positions(2, &[]);
+    let c = final_positions(2, &[]);
     assert_eq!(a, b, "1 vs 2 threads");
     assert_eq!(b, c, "two runs");
+    // the packed cap start, whose packing also runs on the pool, and the start's viscosity
+    let packed = [
+        "scene.start=cap",
+        "scene.jitter=0.45",
+        "scene.pack_iterations=50",
+        "sph.viscosity=laminar",
+        "sph.nu_start=1e-7",
+        "sph.nu_start_until_s=0.0002",
+    ];
+    let p1 = final_positions(1, &packed);
+    assert_eq!(p1, final_positions(2, &packed), "packed: 1 vs 2 threads");
+    assert_ne!(p1, a, "the packed start is another start");
 }
 
 #[test]
