@@ -17,8 +17,8 @@
 //!   pressure P + P_pair, where P_pair = (n/2d) Σⱼ rᵢⱼ·Fᵢⱼ is the virial of the pair force
 //!   ([`pair_virial_pressure`]): only the mechanical pressure is zero outside the drop, so its
 //!   intercept should vanish.
-//! - **Rayleigh oscillation** ([`rayleigh`]): a relaxed free drop is given the l = 2 potential
-//!   flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); its deformation oscillates at ω_d with decay rate
+//! - **Rayleigh oscillation** ([`rayleigh`]): a free drop, relaxed past an agitated start if it
+//!   has one, is given the l = 2 potential flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); its deformation oscillates at ω_d with decay rate
 //!   γ, and ω₀ = √(ω_d² + γ²) is compared with ω₀² = 8σ/(ρR³) (3D) or 6σ/(ρR³) (2D).
 //! - **Equilibrium angle** ([`equilibrium`]): a drop on a uniformly wetted wall (s_fn = s_fw)
 //!   without gravity settles at the angle of Young's law with mean-field tensions,
@@ -122,10 +122,11 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     let lap = laplace(base, &plan.laplace_masses, plan.laplace_t)?;
     let sigma = lap.sigma_mech;
     let mut checks = laplace_checks(&lap, dim);
+    // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick
     let ray = rayleigh(
         base,
         plan.rayleigh_mass,
-        plan.rayleigh_relax,
+        plan.rayleigh_relax.max(base.sph.nu_start_until_s),
         plan.rayleigh_obs,
         0.05 * rayleigh_omega(dim, lap.sigma_kb.max(1e-6), rho0, 1.3e-3),
     )
