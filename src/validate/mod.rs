@@ -19,7 +19,8 @@
 //!   intercept should vanish.
 //! - **Rayleigh oscillation** ([`rayleigh`]): a free drop, relaxed past an agitated start if it
 //!   has one, is given the l = 2 potential flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); its
-//!   deformation oscillates at ω_d with decay rate γ, and ω₀ = √(ω_d² + γ²) is compared with ω₀² = 8σ/(ρR³) (3D) or 6σ/(ρR³) (2D).
+//!   deformation oscillates at ω_d with decay rate γ, and ω₀ = √(ω_d² + γ²) is compared with
+//!   ω₀² = 8σ/(ρR³) (3D) or 6σ/(ρR³) (2D).
 //! - **Equilibrium angle** ([`equilibrium`]): a drop on a uniformly wetted wall (s_fn = s_fw)
 //!   without gravity settles at the angle of Young's law with mean-field tensions,
 //!   cos θ = 2 n_w s_fw / (n_f s_ff) − 1 (the wall lattice has the fluid's spacing: n_w = n_f).
