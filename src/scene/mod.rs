@@ -268,75 +268,85 @@ fn start_region<const D: usize>(
     }
 }
 
-/// The wall's particles (rows on the fluid's lattice from `wall.below_m` under the start to
-/// `wall.above_m` over it, `wall.layers` deep) and the run's limits; without a wall only the
-/// limits, a margin around the fluid's extent `lo`, `hi`.
-fn wall_and_limits<const D: usize>(
+/// The wall's particles: rows on the fluid's lattice from `wall.below_m` under the start to
+/// `wall.above_m` over it, `wall.layers` deep; none without a wall.
+fn wall_points<const D: usize>(
     cfg: &Config,
     origin: Vector<D>,
     (first, last): (Vector<D>, Vector<D>),
-    (lo, hi): (Vector<D>, Vector<D>),
     dx: f64,
-) -> (Vec<Vector<D>>, Limits<D>) {
-    let h = cfg.sph.h;
-    let margin = cfg.run.domain_margin_m;
+) -> Vec<Vector<D>> {
     let w = &cfg.wall;
-    if w.enabled {
-        // wall rows on the fluid's lattice, from below_m under the block to above_m over it
-        let up = D - 1;
-        let k_of = |z: f64, d: usize| ((z - origin[d]) / dx).round() as i64;
-        let z_lo = k_of(first[up] - w.below_m, up);
-        let z_hi = k_of(last[up] + w.above_m, up);
-        let (y_lo, y_hi) = if D == 3 {
-            (
-                k_of(first[1] - w.lateral_margin_m, 1),
-                k_of(last[1] + w.lateral_margin_m, 1),
-            )
-        } else {
-            (0, 0)
-        };
-        let at = |d: usize, k: i64| origin[d] + k as f64 * dx;
-        let mut wall = Vec::new();
-        for kz in z_lo..=z_hi {
-            for ky in y_lo..=y_hi {
-                for layer in 0..w.layers {
-                    let mut p = [0.0; D];
-                    p[0] = -(layer as f64 + 0.5) * dx;
-                    if D == 3 {
-                        p[1] = at(1, ky);
-                    }
-                    p[up] = at(up, kz);
-                    wall.push(p);
+    if !w.enabled {
+        return Vec::new();
+    }
+    let up = D - 1;
+    let k_of = |z: f64, d: usize| ((z - origin[d]) / dx).round() as i64;
+    let z_lo = k_of(first[up] - w.below_m, up);
+    let z_hi = k_of(last[up] + w.above_m, up);
+    let (y_lo, y_hi) = if D == 3 {
+        (
+            k_of(first[1] - w.lateral_margin_m, 1),
+            k_of(last[1] + w.lateral_margin_m, 1),
+        )
+    } else {
+        (0, 0)
+    };
+    let at = |d: usize, k: i64| origin[d] + k as f64 * dx;
+    let mut wall = Vec::new();
+    for kz in z_lo..=z_hi {
+        for ky in y_lo..=y_hi {
+            for layer in 0..w.layers {
+                let mut p = [0.0; D];
+                p[0] = -(layer as f64 + 0.5) * dx;
+                if D == 3 {
+                    p[1] = at(1, ky);
                 }
+                p[up] = at(up, kz);
+                wall.push(p);
             }
         }
-        let mut dlo = [0.0; D];
-        let mut dhi = [0.0; D];
-        dlo[0] = -(w.layers as f64) * dx;
-        dhi[0] = hi[0] + margin;
-        if D == 3 {
-            dlo[1] = at(1, y_lo) - margin;
-            dhi[1] = at(1, y_hi) + margin;
-        }
-        dlo[up] = at(up, z_lo) - margin;
-        dhi[up] = at(up, z_hi) + margin;
-        let limits = Limits {
-            max_compression: cfg.run.max_compression,
-            domain_lo: dlo,
-            domain_hi: dhi,
-            wall_cross_x: Some(-0.5 * dx),
-            wall_end: Some(at(up, z_lo)),
-        };
-        (wall, limits)
-    } else {
-        let limits = Limits {
+    }
+    wall
+}
+
+/// The run's limits for the start `fluid`: with a wall, the domain spans the wall's rows and
+/// its depth, and `run.domain_margin_m` beyond them and beyond the fluid off the wall; without
+/// one, that margin plus h around the fluid.
+fn limits<const D: usize>(
+    cfg: &Config,
+    fluid: &[Vector<D>],
+    wall: &[Vector<D>],
+    dx: f64,
+) -> Limits<D> {
+    let margin = cfg.run.domain_margin_m;
+    let (lo, hi) = crate::sph::vector::bounds(fluid);
+    if wall.is_empty() {
+        let h = cfg.sph.h;
+        return Limits {
             max_compression: cfg.run.max_compression,
             domain_lo: std::array::from_fn(|d| lo[d] - margin - h),
             domain_hi: std::array::from_fn(|d| hi[d] + margin + h),
             wall_cross_x: None,
             wall_end: None,
         };
-        (Vec::new(), limits)
+    }
+    let up = D - 1;
+    let (wlo, whi) = crate::sph::vector::bounds(wall);
+    let mut dlo = [0.0; D];
+    let mut dhi = [0.0; D];
+    dlo[0] = -(cfg.wall.layers as f64) * dx;
+    dhi[0] = hi[0] + margin;
+    for d in 1..D {
+        dlo[d] = wlo[d] - margin;
+        dhi[d] = whi[d] + margin;
+    }
+    Limits {
+        max_compression: cfg.run.max_compression,
+        domain_lo: dlo,
+        domain_hi: dhi,
+        wall_cross_x: Some(-0.5 * dx),
+        wall_end: Some(wlo[up]),
     }
 }
 
@@ -374,17 +384,8 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             }
         }
     }
-    let packed = cfg.scene.pack_iterations > 0;
-    let (mut lo, mut hi) = crate::sph::vector::bounds(&fluid);
-    if packed {
-        // a packed start stays in its region, within half a spacing of the sites
-        for d in 0..D {
-            lo[d] -= 0.5 * dx;
-            hi[d] += 0.5 * dx;
-        }
-    }
-    let (wall, limits) = wall_and_limits::<D>(cfg, origin, (first, last), (lo, hi), dx);
-    if packed {
+    let wall = wall_points::<D>(cfg, origin, (first, last), dx);
+    if cfg.scene.pack_iterations > 0 {
         let target = packing::Target {
             n0: cfg.fluid.rho0 / cfg.scene.particle_mass_kg,
             fixed: &wall,
@@ -406,6 +407,7 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
             &target,
         );
     }
+    let limits = limits::<D>(cfg, &fluid, &wall, dx);
     Ok(Scene {
         fluid,
         wall,
@@ -441,9 +443,6 @@ mod tests {
         );
     }
 
-    /// The cap start: the mass's particle count on distinct lattice sites in the liquid half,
-    /// a half ball (every site within its radius plus one spacing, and the sites of a shell
-    /// either all in or the last ones taken), and the wall still covering it.
     /// A cap start of angle θ has the spherical cap's height R(1 − cos θ) and footprint
     /// radius R sin θ (R from [`cap_radius`]) to within a spacing, in 2D and 3D, on both sides
     /// of 90°.
@@ -539,6 +538,9 @@ mod tests {
         assert_eq!(build::<3>(&cfg).unwrap().fluid, sc.fluid);
     }
 
+    /// The cap start: the mass's particle count on distinct lattice sites in the liquid half,
+    /// a half ball (every site within its radius plus one spacing, and the sites of a shell
+    /// either all in or the last ones taken), and the wall still covering it.
     fn cap_is_a_half_ball<const D: usize>(mass_mg: f64) {
         let mut cfg = Config::defaults(D).unwrap();
         cfg.scene.jitter = 0.0;
