@@ -474,12 +474,7 @@ impl Config {
                 s.pack_iterations
             )));
         }
-        if !(20.0..=160.0).contains(&s.cap_angle_deg) {
-            return Err(invalid(format!(
-                "scene.cap_angle_deg must be in [20, 160] (got {})",
-                s.cap_angle_deg
-            )));
-        }
+        in_range("scene.cap_angle_deg", s.cap_angle_deg, 20.0, 160.0)?;
         Ok(())
     }
 

@@ -239,16 +239,8 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
             ),
             ViscosityKind::Laminar => Monaghan::laminar(cfg.sph.nu, D, cfg.fluid.c, cfg.sph.h),
         },
-        visc_start: Monaghan::laminar(
-            if cfg.sph.nu_start > 0.0 {
-                cfg.sph.nu_start
-            } else {
-                cfg.sph.nu
-            },
-            D,
-            cfg.fluid.c,
-            cfg.sph.h,
-        ),
+        // acts only while t < nu_start_until_s, which config requires to come with nu_start > 0
+        visc_start: Monaghan::laminar(cfg.sph.nu_start, D, cfg.fluid.c, cfg.sph.h),
         visc_start_until: cfg.sph.nu_start_until_s,
         ff_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_ff),
         fw_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_fw),

@@ -92,6 +92,8 @@ pub fn pack<const D: usize>(
 ) {
     let h = kernel.h();
     let eta = GAIN * dx * target.n0 / kernel.dw_dr(dx).abs().max(f64::MIN_POSITIVE);
+    // the move per unit of Σ (eᵢ + eⱼ) ∇ᵢWᵢⱼ: −η/n₀
+    let scale = -eta / target.n0;
     let max_move = MAX_MOVE * dx;
     let w0 = kernel.w(0.0);
     let fixed_grid = CellGrid::build(target.fixed, h);
@@ -137,7 +139,7 @@ pub fn pack<const D: usize>(
                     }
                 }
             });
-            let mut step: Vector<D> = std::array::from_fn(|d| -eta / target.n0 * g[d]);
+            let mut step: Vector<D> = std::array::from_fn(|d| scale * g[d]);
             let len = norm2(&step).sqrt();
             if len > max_move {
                 for s in &mut step {
