@@ -454,7 +454,7 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
         return blank(&cfg, started.elapsed().as_secs_f64());
     };
     let e = obs.iter().find(|o| o.mass_mg == cfg.scene.mass_mg);
-    let dev = match (s.receding_deg, s.advancing_deg, e) {
+    let dev = match (s.angles.receding_deg(), s.angles.advancing_deg(), e) {
         (Some(r), Some(a), Some(e)) => {
             Some(0.5 * (deviation_pct(r, e.receding_deg) + deviation_pct(a, e.advancing_deg)))
         }
@@ -468,10 +468,10 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
         fluid_particle_steps_per_s: s.fluid_particle_steps_per_s,
         stable: s.stable,
         status: s.status.clone(),
-        receding_deg: s.receding_deg,
-        advancing_deg: s.advancing_deg,
-        receding_err_deg: s.receding_err_deg,
-        advancing_err_deg: s.advancing_err_deg,
+        receding_deg: s.angles.receding_deg(),
+        advancing_deg: s.angles.advancing_deg(),
+        receding_err_deg: s.angles.receding_err_deg(),
+        advancing_err_deg: s.angles.advancing_err_deg(),
         dev_experiment_pct: dev,
         ..blank(&cfg, s.wall_time_s)
     }

@@ -13,7 +13,7 @@ use crate::calibrate::objective::deviation_pct;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
-use crate::results::SimOutcome;
+use crate::results::{Readings, SimOutcome};
 use crate::status::Status;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
@@ -86,10 +86,8 @@ pub fn resolve(def: &CaseDef, cases_file: &Path) -> Result<Config, String> {
 pub struct MassResult {
     pub mass_mg: f64,
     pub stable: bool,
-    pub receding_deg: Option<f64>,
-    pub receding_err_deg: Option<f64>,
-    pub advancing_deg: Option<f64>,
-    pub advancing_err_deg: Option<f64>,
+    #[serde(flatten)]
+    pub angles: Readings,
     pub dev_receding_pct: Option<f64>,
     pub dev_advancing_pct: Option<f64>,
     pub status: Option<Status>,
@@ -168,18 +166,21 @@ pub fn mass_results(outcomes: &[SimOutcome], obs: &[Observation]) -> Vec<MassRes
         .iter()
         .map(|o| {
             let e = obs.iter().find(|e| e.mass_mg == o.mass_mg);
-            let ok = |x: Option<f64>| x.filter(|_| o.stable);
+            let angles = if o.stable {
+                o.angles
+            } else {
+                Readings::default()
+            };
             MassResult {
                 mass_mg: o.mass_mg,
                 stable: o.stable,
-                receding_deg: ok(o.receding_deg),
-                receding_err_deg: ok(o.receding_err_deg),
-                advancing_deg: ok(o.advancing_deg),
-                advancing_err_deg: ok(o.advancing_err_deg),
-                dev_receding_pct: ok(o.receding_deg)
+                angles,
+                dev_receding_pct: angles
+                    .receding_deg()
                     .zip(e)
                     .map(|(r, e)| deviation_pct(r, e.receding_deg)),
-                dev_advancing_pct: ok(o.advancing_deg)
+                dev_advancing_pct: angles
+                    .advancing_deg()
                     .zip(e)
                     .map(|(a, e)| deviation_pct(a, e.advancing_deg)),
                 status: o.status,
@@ -225,8 +226,8 @@ pub fn run_case(def: &CaseDef, cfg: &Config, obs: &[Observation]) -> CaseResult 
     let mut masses = mass_results(&outcomes, obs);
     if seeds.len() > 1 {
         for (m, (_, each)) in masses.iter_mut().zip(&per_mass) {
-            m.seed_receding_deg = each.iter().map(|o| o.receding_deg).collect();
-            m.seed_advancing_deg = each.iter().map(|o| o.advancing_deg).collect();
+            m.seed_receding_deg = each.iter().map(|o| o.angles.receding_deg()).collect();
+            m.seed_advancing_deg = each.iter().map(|o| o.angles.advancing_deg()).collect();
         }
     }
     CaseResult {
@@ -366,31 +367,26 @@ pub fn compare(base: Option<&CaseResult>, now: &CaseResult, tolerance_pp: f64) -
                 Verdict::Same
             },
         ));
-        for (what, db, dn, ab, an, eb, en) in [
+        for (what, db, dn, rb, rn) in [
             (
                 "θR",
                 b.dev_receding_pct,
                 m.dev_receding_pct,
-                b.receding_deg,
-                m.receding_deg,
-                b.receding_err_deg,
-                m.receding_err_deg,
+                b.angles.receding,
+                m.angles.receding,
             ),
             (
                 "θA",
                 b.dev_advancing_pct,
                 m.dev_advancing_pct,
-                b.advancing_deg,
-                m.advancing_deg,
-                b.advancing_err_deg,
-                m.advancing_err_deg,
+                b.angles.advancing,
+                m.angles.advancing,
             ),
         ] {
             let change = db.zip(dn).map(|(b, n)| n - b);
-            let p = match (ab, an, eb, en) {
-                (Some(ab), Some(an), Some(eb), Some(en)) => noise_p(an - ab, eb, en),
-                _ => None,
-            };
+            let p = rb
+                .zip(rn)
+                .and_then(|(b, n)| noise_p(n.deg - b.deg, b.err_deg, n.err_deg));
             // replicate seeds on both sides: their ± carries the seeds' scatter, so a change
             // is judged against it
             let replicated = b.seed_receding_deg.len() > 1 && m.seed_receding_deg.len() > 1;
@@ -735,6 +731,7 @@ pub fn read_history(path: &Path) -> Result<Vec<HistoryPoint>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::Reading;
 
     fn case(dr: f64, da: f64, status: Status, stable: bool) -> CaseResult {
         CaseResult {
@@ -745,10 +742,7 @@ mod tests {
             masses: vec![MassResult {
                 mass_mg: 10.0,
                 stable,
-                receding_deg: Some(60.0),
-                receding_err_deg: Some(2.0),
-                advancing_deg: Some(80.0),
-                advancing_err_deg: Some(2.0),
+                angles: Readings::new(Some(Reading::new(60.0, 2.0)), Some(Reading::new(80.0, 2.0))),
                 dev_receding_pct: stable.then_some(dr),
                 dev_advancing_pct: stable.then_some(da),
                 status: Some(status),
@@ -805,7 +799,7 @@ mod tests {
         let seeded = |dr: f64, r: f64| {
             let mut c = case(dr, 5.0, Status::Retent, true);
             let m = &mut c.masses[0];
-            m.receding_deg = Some(r);
+            m.angles.receding = Some(Reading::new(r, 2.0));
             m.seed_receding_deg = vec![Some(r - 3.0), Some(r + 3.0)];
             m.seed_advancing_deg = vec![Some(77.0), Some(83.0)];
             c

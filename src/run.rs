@@ -5,16 +5,17 @@
 use crate::config::{Config, ConfigError};
 use crate::measure::{self, Angles, MeasureError, MeasureOptions};
 use crate::output::{self, ParticleRow};
-use crate::results::{AngleSample, Detail, Tangent};
+pub use crate::results::simulation::{SimulationSummary as Summary, StopReason};
+use crate::results::{AngleSample, Detail, Reading, Readings, Tangent};
 use crate::scene;
 use crate::sph::eos::Tait;
 use crate::sph::integrate;
 use crate::sph::kernel::KernelChoice;
 use crate::sph::pairwise::PairProfile;
-use crate::sph::sim::{Instability, Params, Plan, Simulation, StepEvent};
+use crate::sph::sim::{Instability, Params, Simulation, StepEvent};
 use crate::sph::vector::norm2;
 use crate::sph::viscosity::{Monaghan, ViscosityKind};
-use crate::status::{self, StatusResult};
+use crate::status;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,110 +61,27 @@ pub struct Sample {
     pub n_wet: usize,
     /// the step size (s)
     pub dt: f64,
-    /// contact angles at this time, when asked for and readable (degrees)
-    pub receding_deg: Option<f64>,
-    pub advancing_deg: Option<f64>,
-    pub receding_err_deg: Option<f64>,
-    pub advancing_err_deg: Option<f64>,
+    /// contact angles at this time, when asked for and readable
+    pub angles: Readings,
 }
-
-/// Why the run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopReason {
-    EndTime,
-    StepLimit,
-    /// the droplet slid off the lower end of the modelled wall
-    WallEnd,
-    Unstable,
-    /// `run.early_stop`: the status was decided and the angles had settled
-    Settled,
-}
-
-/// `summary.json`.
-#[derive(Clone, Debug, Serialize)]
-pub struct Summary {
-    pub version: String,
-    pub dim: usize,
-    pub mass_mg: f64,
-    /// n·m in mg (3D only; a 2D particle mass is per unit depth)
-    pub particle_mass_total_mg: Option<f64>,
-    pub n_fluid: usize,
-    pub n_wall: usize,
-    /// wall particles within h of fluid at the end (the only ones the step visits)
-    pub n_wall_active: usize,
-    pub block_sides: Vec<usize>,
-    pub plan: Plan,
-    pub steps: u64,
-    /// how often the Verlet candidate lists were rebuilt (the rest of the steps only filter them)
-    pub neighbour_rebuilds: u64,
-    pub t_end_s: f64,
-    pub stop_reason: StopReason,
-    pub wall_time_s: f64,
-    pub steps_per_s: f64,
-    pub fluid_particle_steps_per_s: f64,
-    pub dt_s: f64,
-    /// the CFL limits at the start (s)
-    pub dt_limit_sound_s: f64,
-    pub dt_limit_force_s: f64,
-    pub warnings: Vec<String>,
-    pub stable: bool,
-    pub instability: Option<Instability>,
-    /// centre of mass when gravity came on and at the end (m)
-    pub com_at_gravity_m: Option<Vec<f64>>,
-    pub com_final_m: Vec<f64>,
-    /// downward displacement of the centre of mass since gravity came on (mm)
-    pub slide_mm: Option<f64>,
-    /// downward centre-of-mass speed at the end (mm/s)
-    pub final_speed_down_mm_s: f64,
-    /// the angle reader (`measure.method`) and how many frames of the window it read
-    pub angle_method: String,
-    pub window_frames: usize,
-    /// the drop-shape reader's rms misfit over the interface (fraction of the bulk level) and
-    /// the sections that needed its quadratic curvature term
-    pub angle_misfit: Option<f64>,
-    pub angle_quadratic_sections: usize,
-    /// the window's contact length, and a one-particle film along the wall beyond the upper
-    /// and the lower contact point (mm)
-    pub contact_length_mm: Option<f64>,
-    pub film_above_mm: Option<f64>,
-    pub film_below_mm: Option<f64>,
-    /// the window's angles and their standard uncertainties (degrees)
-    pub receding_deg: Option<f64>,
-    pub advancing_deg: Option<f64>,
-    pub receding_err_deg: Option<f64>,
-    pub advancing_err_deg: Option<f64>,
-    /// `retent` or `moving`, and the fit behind it
-    pub status: Option<String>,
-    pub status_detail: Option<StatusResult>,
-}
-
-/// An angle and its uncertainty (degrees).
-pub type AngleEstimate = (f64, f64);
 
 /// Mean angles over the samples from `t0` on, each with the standard uncertainty
 /// √(sd²/n + mean reading uncertainty²) (see [`measure::window_mean`]): what `run.early_stop`
 /// compares between two windows.
-pub fn window_angles(
-    samples: &[Sample],
-    t0: f64,
-) -> (Option<AngleEstimate>, Option<AngleEstimate>) {
-    let pick = |f: fn(&Sample) -> Option<(f64, f64)>| {
-        let v: Vec<(f64, f64)> = samples
+pub fn window_angles(samples: &[Sample], t0: f64) -> Readings {
+    let pick = |receding: bool| {
+        let v: Vec<Reading> = samples
             .iter()
             .filter(|s| s.t >= t0 - 1e-12)
-            .filter_map(f)
+            .filter_map(|s| s.angles.get(receding))
             .collect();
-        let (mean, var) = crate::stats::mean_and_variance(v.iter().map(|x| x.0))?;
+        let (mean, var) = crate::stats::mean_and_variance(v.iter().map(|x| x.deg))?;
         let n = v.len() as f64;
-        let own = v.iter().map(|x| x.1).sum::<f64>() / n;
+        let own = v.iter().map(|x| x.err_deg).sum::<f64>() / n;
         let sem2 = if v.len() > 1 { var / n } else { 0.0 };
-        Some((mean, (sem2 + own * own).sqrt()))
+        Some(Reading::new(mean, (sem2 + own * own).sqrt()))
     };
-    (
-        pick(|s| s.receding_deg.zip(s.receding_err_deg)),
-        pick(|s| s.advancing_deg.zip(s.advancing_err_deg)),
-    )
+    Readings::new(pick(true), pick(false))
 }
 
 /// Whether a run's answer is decided at its last sample, so `run.early_stop` may end it:
@@ -199,11 +117,13 @@ pub fn settled(samples: &[Sample], up: usize, cfg: &Config) -> bool {
     let split = samples.partition_point(|s| s.t < t - w - 1e-12);
     let now = window_angles(&samples[split..], t - w);
     let before = window_angles(&samples[..split], t - 2.0 * w);
-    let close = |a: Option<AngleEstimate>, b: Option<AngleEstimate>| match (a, b) {
-        (Some(a), Some(b)) => (a.0 - b.0).abs() <= 2.0 * (a.1 * a.1 + b.1 * b.1).sqrt(),
+    let close = |a: Option<Reading>, b: Option<Reading>| match (a, b) {
+        (Some(a), Some(b)) => {
+            (a.deg - b.deg).abs() <= 2.0 * (a.err_deg * a.err_deg + b.err_deg * b.err_deg).sqrt()
+        }
         _ => false,
     };
-    close(now.0, before.0) && close(now.1, before.1)
+    close(now.receding, before.receding) && close(now.advancing, before.advancing)
 }
 
 /// Everything a run produced.
@@ -381,10 +301,7 @@ pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
             .iter()
             .map(|s| AngleSample {
                 t_s: s.t,
-                receding_deg: s.receding_deg,
-                receding_err_deg: s.receding_err_deg,
-                advancing_deg: s.advancing_deg,
-                advancing_err_deg: s.advancing_err_deg,
+                angles: s.angles,
             })
             .collect(),
         side,
@@ -440,10 +357,7 @@ pub fn sample<const D: usize>(
         contact_high: hi,
         n_wet: sim.wall.wet.iter().filter(|&&w| w).count(),
         dt: sim.dt(),
-        receding_deg: a.as_ref().map(|a| a.receding.deg),
-        advancing_deg: a.as_ref().map(|a| a.advancing.deg),
-        receding_err_deg: a.as_ref().map(|a| a.receding.err_deg),
-        advancing_err_deg: a.as_ref().map(|a| a.advancing.err_deg),
+        angles: a.as_ref().map(|a| a.readings()).unwrap_or_default(),
     }
 }
 
@@ -594,7 +508,7 @@ pub fn simulate<const D: usize>(
     let stable = instability.is_none();
     match samples.last_mut() {
         Some(s) if s.t >= sim.time() => {
-            if s.receding_deg.is_none() && stable {
+            if s.angles.receding_deg().is_none() && stable {
                 *s = sample(&sim, sc.dx, Some(&mut reader));
             }
         }
@@ -618,12 +532,7 @@ pub fn simulate<const D: usize>(
     } else {
         None
     };
-    let receding = window
-        .as_ref()
-        .map(|a| (a.receding.deg, a.receding.err_deg));
-    let advancing = window
-        .as_ref()
-        .map(|a| (a.advancing.deg, a.advancing.err_deg));
+    let angles = window.as_ref().map(|a| a.readings()).unwrap_or_default();
     let up_series: Vec<f64> = samples.iter().map(|s| s.com[D - 1]).collect();
     let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
     let status_result = if stable && sim.time() > cfg.run.t_gravity {
@@ -679,10 +588,7 @@ pub fn simulate<const D: usize>(
         contact_length_mm: window.as_ref().map(|a| a.contact_length_m * 1e3),
         film_above_mm: window.as_ref().map(|a| a.film_above_m * 1e3),
         film_below_mm: window.as_ref().map(|a| a.film_below_m * 1e3),
-        receding_deg: receding.map(|a| a.0),
-        advancing_deg: advancing.map(|a| a.0),
-        receding_err_deg: receding.map(|a| a.1),
-        advancing_err_deg: advancing.map(|a| a.1),
+        angles,
         status: status_result.as_ref().map(|s| s.status.to_string()),
         status_detail: status_result,
     };
@@ -792,11 +698,12 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
         );
         r.push(s.n_wet.to_string());
         r.push(format!("{:e}", s.dt));
+        let g = &s.angles;
         for a in [
-            s.receding_deg,
-            s.receding_err_deg,
-            s.advancing_deg,
-            s.advancing_err_deg,
+            g.receding_deg(),
+            g.receding_err_deg(),
+            g.advancing_deg(),
+            g.advancing_err_deg(),
         ] {
             r.push(a.map(|x| format!("{x:.3}")).unwrap_or_default());
         }
@@ -908,10 +815,10 @@ mod tests {
                     contact_high: 0.0,
                     n_wet: 0,
                     dt: 1e-5,
-                    receding_deg: Some(r + (k % 3) as f64 - 1.0),
-                    receding_err_deg: Some(1.0),
-                    advancing_deg: Some(a - (k % 3) as f64 + 1.0),
-                    advancing_err_deg: Some(1.0),
+                    angles: Readings::new(
+                        Some(Reading::new(r + (k % 3) as f64 - 1.0, 1.0)),
+                        Some(Reading::new(a - (k % 3) as f64 + 1.0, 1.0)),
+                    ),
                 }
             })
             .collect()

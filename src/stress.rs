@@ -480,10 +480,7 @@ mod tests {
                 contact_high: 0.0,
                 n_wet: 0,
                 dt: 1.0,
-                receding_deg: None,
-                advancing_deg: None,
-                receding_err_deg: None,
-                advancing_err_deg: None,
+                angles: Default::default(),
             })
             .collect()
     }

@@ -107,8 +107,9 @@ fn pooled_noise(runs: &[PointRuns], masses: &[f64]) -> Vec<NoiseOf> {
             let (mut vr, mut va, mut n) = (0.0, 0.0, 0usize);
             for r in runs {
                 let outs = &r.each[i];
-                let rs: Option<Vec<f64>> = outs.iter().map(|o| o.receding_deg).collect();
-                let a_all: Option<Vec<f64>> = outs.iter().map(|o| o.advancing_deg).collect();
+                let rs: Option<Vec<f64>> = outs.iter().map(|o| o.angles.receding_deg()).collect();
+                let a_all: Option<Vec<f64>> =
+                    outs.iter().map(|o| o.angles.advancing_deg()).collect();
                 if let (Some(rs), Some(a_s)) = (rs, a_all)
                     && rs.len() >= 2
                     && outs.iter().all(|o| o.stable)
@@ -152,7 +153,7 @@ fn assess(r: &PointRuns, noise: &[NoiseOf], obs: &[Observation]) -> Point {
         let Some(e) = obs.iter().find(|e| e.mass_mg == o.mass_mg) else {
             continue;
         };
-        match (o.stable, o.receding_deg, o.advancing_deg) {
+        match (o.stable, o.angles.receding_deg(), o.angles.advancing_deg()) {
             (true, Some(th_r), Some(th_a)) => {
                 let ir = implausibility(th_r, e.receding_deg, nz.sd_receding_deg.powi(2) / n);
                 let ia = implausibility(th_a, e.advancing_deg, nz.sd_advancing_deg.powi(2) / n);
@@ -483,9 +484,9 @@ fn propose(
                 .map(|p| {
                     let o = &p.outcomes[i];
                     if receding {
-                        o.receding_deg.expect("measured")
+                        o.angles.receding_deg().expect("measured")
                     } else {
-                        o.advancing_deg.expect("measured")
+                        o.angles.advancing_deg().expect("measured")
                     }
                 })
                 .collect();

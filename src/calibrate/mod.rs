@@ -19,8 +19,8 @@ pub mod surrogate;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::farm;
-use crate::results::Detail;
 pub use crate::results::calibration::{Floor, Method, Params, SeedAngles, SeedScatter, Space};
+use crate::results::{Detail, Reading, Readings};
 use crate::run;
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 use argmin::solver::neldermead::NelderMead;
@@ -304,21 +304,24 @@ pub fn at_point<S: Simulator + ?Sized>(
 /// with the uncertainty √(sd²/N + Σeᵢ²/N²) (the seeds' scatter and their own ±), and the status
 /// is the majority's (a tie goes to the first seed's).
 pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
-    if let Some(f) = each.iter().find(|o| !o.stable || o.receding_deg.is_none()) {
+    if let Some(f) = each
+        .iter()
+        .find(|o| !o.stable || o.angles.receding_deg().is_none())
+    {
         return f.clone();
     }
     let n = each.len() as f64;
-    let avg = |v: fn(&SimOutcome) -> Option<f64>, e: fn(&SimOutcome) -> Option<f64>| {
-        let xs: Vec<f64> = each.iter().filter_map(v).collect();
+    let avg = |receding: bool| {
+        let xs: Vec<Reading> = each.iter().filter_map(|o| o.angles.get(receding)).collect();
         if xs.len() != each.len() {
-            return (None, None);
+            return None;
         }
-        let (m, var) = crate::stats::mean_and_variance(xs.iter().copied()).expect("one per seed");
-        let own: f64 = each.iter().filter_map(e).map(|x| x * x).sum();
-        (Some(m), Some((var / n + own / (n * n)).sqrt()))
+        let (m, var) =
+            crate::stats::mean_and_variance(xs.iter().map(|x| x.deg)).expect("one per seed");
+        let own: f64 = xs.iter().map(|x| x.err_deg * x.err_deg).sum();
+        Some(Reading::new(m, (var / n + own / (n * n)).sqrt()))
     };
-    let (r, re) = avg(|o| o.receding_deg, |o| o.receding_err_deg);
-    let (a, ae) = avg(|o| o.advancing_deg, |o| o.advancing_err_deg);
+    let angles = Readings::new(avg(true), avg(false));
     // the majority's status; a tie goes to the first seed's
     use crate::status::Status;
     let count = |s: Status| each.iter().filter(|o| o.status == Some(s)).count();
@@ -333,10 +336,7 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
     SimOutcome {
         mass_mg: each[0].mass_mg,
         stable: true,
-        receding_deg: r,
-        advancing_deg: a,
-        receding_err_deg: re,
-        advancing_err_deg: ae,
+        angles,
         status,
         instability: None,
         wall_time_s: each.iter().map(|o| o.wall_time_s).sum(),
@@ -362,8 +362,8 @@ impl SeedScatter {
         let mut per_mass = Vec::new();
         let (mut vr, mut va) = (0.0, 0.0);
         for (m, outs) in each {
-            let r: Option<Vec<f64>> = outs.iter().map(|o| o.receding_deg).collect();
-            let a: Option<Vec<f64>> = outs.iter().map(|o| o.advancing_deg).collect();
+            let r: Option<Vec<f64>> = outs.iter().map(|o| o.angles.receding_deg()).collect();
+            let a: Option<Vec<f64>> = outs.iter().map(|o| o.angles.advancing_deg()).collect();
             let (r, a) = (r?, a?);
             vr += var(&r) / each.len() as f64;
             va += var(&a) / each.len() as f64;
@@ -423,10 +423,7 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
             SimOutcome {
                 mass_mg,
                 stable: s.stable,
-                receding_deg: s.receding_deg,
-                advancing_deg: s.advancing_deg,
-                receding_err_deg: s.receding_err_deg,
-                advancing_err_deg: s.advancing_err_deg,
+                angles: s.angles,
                 status: s.status_detail.map(|d| d.status),
                 instability: s.instability.map(|i| i.to_string()),
                 wall_time_s: started.elapsed().as_secs_f64(),
@@ -675,8 +672,8 @@ pub fn evaluations_csv(evals: &[Evaluation], masses: &[f64]) -> Vec<u8> {
         for m in masses {
             match e.outcomes.iter().find(|o| o.mass_mg == *m) {
                 Some(o) => {
-                    r.push(opt(o.receding_deg));
-                    r.push(opt(o.advancing_deg));
+                    r.push(opt(o.angles.receding_deg()));
+                    r.push(opt(o.angles.advancing_deg()));
                     r.push(o.status.map(|s| s.to_string()).unwrap_or_default());
                     r.push(o.stable.to_string());
                 }
@@ -724,10 +721,10 @@ mod tests {
             SimOutcome {
                 mass_mg,
                 stable: true,
-                receding_deg: Some(e.receding_deg * fr),
-                advancing_deg: Some(e.advancing_deg * fa),
-                receding_err_deg: Some(0.0),
-                advancing_err_deg: Some(0.0),
+                angles: Readings::new(
+                    Some(Reading::new(e.receding_deg * fr, 0.0)),
+                    Some(Reading::new(e.advancing_deg * fa, 0.0)),
+                ),
                 status: Some(e.status),
                 instability: None,
                 wall_time_s: 0.0,
@@ -760,8 +757,12 @@ mod tests {
                 bytes.extend(self.seed.to_le_bytes());
                 let mut rng = rand::rngs::StdRng::seed_from_u64(store::fnv1a(&bytes));
                 let mut normal = || crate::stats::standard_normal(&mut rng);
-                o.receding_deg = o.receding_deg.map(|a| a + self.sigma_deg * normal());
-                o.advancing_deg = o.advancing_deg.map(|a| a + self.sigma_deg * normal());
+                for r in [&mut o.angles.receding, &mut o.angles.advancing]
+                    .into_iter()
+                    .flatten()
+                {
+                    r.deg += self.sigma_deg * normal();
+                }
             }
             o
         }
@@ -983,10 +984,7 @@ mod tests {
         let o = |r: f64, a: f64, e: f64, s: Status| SimOutcome {
             mass_mg: 10.0,
             stable: true,
-            receding_deg: Some(r),
-            advancing_deg: Some(a),
-            receding_err_deg: Some(e),
-            advancing_err_deg: Some(e),
+            angles: Readings::new(Some(Reading::new(r, e)), Some(Reading::new(a, e))),
             status: Some(s),
             instability: None,
             wall_time_s: 1.0,
@@ -996,11 +994,11 @@ mod tests {
             o(60.0, 90.0, 4.0, Status::Moving),
             o(70.0, 100.0, 0.0, Status::Moving),
         ]);
-        assert_eq!(m.receding_deg, Some(60.0));
-        assert_eq!(m.advancing_deg, Some(90.0));
+        assert_eq!(m.angles.receding_deg(), Some(60.0));
+        assert_eq!(m.angles.advancing_deg(), Some(90.0));
         // sd = 10: √(100/3 + (9 + 16)/9)
         let e = (100.0f64 / 3.0 + 25.0 / 9.0).sqrt();
-        assert!((m.receding_err_deg.unwrap() - e).abs() < 1e-12);
+        assert!((m.angles.receding_err_deg().unwrap() - e).abs() < 1e-12);
         assert_eq!(m.status, Some(Status::Moving), "majority");
         assert_eq!(m.wall_time_s, 3.0);
         // a tie goes to the first seed; one failed run fails the whole

@@ -36,7 +36,7 @@ pub fn evaluate(outcomes: &[SimOutcome], obs: &[Observation]) -> Objective {
         let Some(e) = obs.iter().find(|e| e.mass_mg == o.mass_mg) else {
             continue;
         };
-        match (o.stable, o.receding_deg, o.advancing_deg) {
+        match (o.stable, o.angles.receding_deg(), o.angles.advancing_deg()) {
             (true, Some(r), Some(a)) => {
                 dr.push(deviation_pct(r, e.receding_deg));
                 da.push(deviation_pct(a, e.advancing_deg));
@@ -101,16 +101,14 @@ pub fn noise_floor(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::{Reading, Readings};
     use crate::status::Status;
 
     fn outcome(m: f64, r: f64, a: f64, s: Status) -> SimOutcome {
         SimOutcome {
             mass_mg: m,
             stable: true,
-            receding_deg: Some(r),
-            advancing_deg: Some(a),
-            receding_err_deg: Some(1.0),
-            advancing_err_deg: Some(1.0),
+            angles: Readings::new(Some(Reading::new(r, 1.0)), Some(Reading::new(a, 1.0))),
             status: Some(s),
             instability: None,
             wall_time_s: 1.0,
@@ -153,7 +151,7 @@ mod tests {
         assert_eq!(j.wrong_status, 1);
         assert!((j.total - STATUS_PENALTY / 2.0).abs() < 1e-12);
         bad.stable = false;
-        bad.receding_deg = None;
+        bad.angles.receding = None;
         let j = evaluate(&[outcome(10.0, 50.0, 80.0, Status::Retent), bad], &obs);
         assert_eq!(j.failed, 1);
         assert!((j.total - UNSTABLE_PENALTY / 2.0).abs() < 1e-12);

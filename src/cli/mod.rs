@@ -582,7 +582,10 @@ fn print_calibration(
     out: &std::path::Path,
 ) {
     let p = &s.best_params;
-    let f = &s.fresh;
+    let (Some(f), Some(h)) = (&s.fresh, &s.plausible) else {
+        println!("{}: a summary without its fresh-seed result", out.display());
+        return;
+    };
     println!(
         "best of {} evaluations (reached at {}): s_ff={:.5e} s_fw={:.5e} s_fn={:.5e} c={:.3} m/s",
         s.evaluations, s.evaluations_to_best, p.s_ff, p.s_fw, p.s_fn, p.c
@@ -604,10 +607,9 @@ fn print_calibration(
         f.seeds,
         line(&f.objective)
     );
-    let pm = |v: Option<f64>, e: Option<f64>| match (v, e) {
-        (Some(v), Some(e)) => format!("{v:.2} ± {e:.2}"),
-        (Some(v), None) => format!("{v:.2}"),
-        _ => "—".into(),
+    let pm = |r: Option<dropcal::results::Reading>| match r {
+        Some(r) => format!("{:.2} ± {:.2}", r.deg, r.err_deg),
+        None => "—".into(),
     };
     for (o, held) in f
         .outcomes
@@ -620,9 +622,9 @@ fn print_calibration(
             "  {:>5} mg{}: θR {} (exp {:.2}), θA {} (exp {:.2}), {} (exp {})",
             o.mass_mg,
             if held { " held out" } else { "" },
-            pm(o.receding_deg, o.receding_err_deg),
+            pm(o.angles.receding),
             e.receding_deg,
-            pm(o.advancing_deg, o.advancing_err_deg),
+            pm(o.angles.advancing),
             e.advancing_deg,
             match (o.stable, o.status) {
                 (false, _) => "unstable".into(),
@@ -655,7 +657,6 @@ fn print_calibration(
             sc.seeds.len()
         );
     }
-    let h = &s.plausible;
     let kept = h.points.iter().filter(|p| p.plausible).count();
     let region = |k: usize| format!("{:.4e}–{:.4e}", h.region_lo[k], h.region_hi[k]);
     println!(

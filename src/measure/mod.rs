@@ -118,6 +118,14 @@ pub struct Angles {
     pub profile_m: Vec<[f64; 2]>,
 }
 
+impl Angles {
+    /// The two angles with their uncertainties, as the records hold them.
+    pub fn readings(&self) -> crate::results::Readings {
+        let r = |c: &ContactAngle| Some(crate::results::Reading::new(c.deg, c.err_deg));
+        crate::results::Readings::new(r(&self.receding), r(&self.advancing))
+    }
+}
+
 /// Why an angle could not be read.
 #[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum MeasureError {

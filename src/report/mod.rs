@@ -11,7 +11,8 @@ use crate::experiment::Observation;
 use crate::output::write_atomic;
 use crate::results::Detail;
 use crate::results::SimOutcome;
-use crate::results::calibration::{FreshResult, HistoryMatch};
+use crate::results::SimulationSummary;
+use crate::results::calibration::{CalibrationSummary, HistoryMatch};
 use std::path::Path;
 use table::{Angle, angle_table, status_table};
 use thesis::{ThesisRow, erratum_flags};
@@ -42,9 +43,9 @@ pub struct Results {
 pub use crate::results::{BEST_DIR, VALIDATION_DIR, detail_file};
 
 /// Read a calibration folder (`summary.json` with `best_outcomes`, `best/m<mass>.json`,
-/// `evaluations.csv`) or a simulation folder (`summary.json` of `simulate`, `detail.json`).
-/// A folder without `summary.json`, or whose summary is of another or older format, is an
-/// error that says so.
+/// `evaluations.csv`) or a simulation folder (`summary.json` of `simulate`, `detail.json`),
+/// each summary with the type that wrote it. A folder without `summary.json`, or whose summary
+/// is of another or older format, is an error that says so.
 pub fn load_results(dir: &Path) -> Result<Results, String> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -54,119 +55,39 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             path.display()
         )
     })?;
-    let v: serde_json::Value =
+    /// The keys that tell a calibration's summary from a simulation's.
+    #[derive(serde::Deserialize)]
+    struct Kind {
+        dim: Option<usize>,
+        best_outcomes: Option<serde::de::IgnoredAny>,
+        n_fluid: Option<serde::de::IgnoredAny>,
+    }
+    let kind: Kind =
         serde_json::from_str(&text).map_err(|e| format!("{}: not JSON ({e})", path.display()))?;
-    let dim = v
-        .get("dim")
-        .and_then(|d| d.as_u64())
-        .filter(|d| *d == 2 || *d == 3)
-        .ok_or_else(|| {
-            format!(
-                "{}: no `dim` of 2 or 3: not a dropcal result",
-                path.display()
-            )
-        })? as usize;
-    let read_detail = |p: &Path| -> Result<Option<Detail>, String> {
-        match std::fs::read_to_string(p) {
-            Ok(t) => serde_json::from_str(&t)
-                .map(Some)
-                .map_err(|e| format!("{}: older or unknown format ({e})", p.display())),
-            Err(_) => Ok(None),
-        }
-    };
-    if v.get("best_outcomes").is_some() {
-        let parse = |key: &str| -> Result<Vec<SimOutcome>, String> {
-            serde_json::from_value(v.get(key).cloned().ok_or_else(|| {
-                format!(
-                    "{}: no `{key}`: not a calibration result, or from an older format",
-                    path.display()
-                )
-            })?)
-            .map_err(|e| {
-                format!(
-                    "{}: `{key}` is in an older or unknown format ({e})",
-                    path.display()
-                )
-            })
-        };
-        // the result is the best point with fresh seeds, where the calibration made one
-        let search_best = parse("best_outcomes")?;
-        // keys a summary of an older format may lack
-        fn optional<T: serde::de::DeserializeOwned>(
-            v: &serde_json::Value,
-            key: &str,
-            path: &Path,
-        ) -> Result<Option<T>, String> {
-            v.get(key)
-                .map(|x| serde_json::from_value(x.clone()))
-                .transpose()
-                .map_err(|e| format!("{}: `{key}`: {e}", path.display()))
-        }
-        let fresh: Option<FreshResult> = optional(&v, "fresh", &path)?;
-        let (fitted, held_out, fresh_seeds) = match &fresh {
-            Some(f) => (
-                f.outcomes.clone(),
-                f.holdout_outcomes.clone(),
-                f.seeds.clone(),
-            ),
-            None => (search_best.clone(), parse("holdout_outcomes")?, Vec::new()),
-        };
-        let holdout_experiment: Vec<Observation> =
-            optional(&v, "holdout_experiment", &path)?.unwrap_or_default();
-        let plausible: Option<HistoryMatch> = optional(&v, "plausible", &path)?;
-        let mut details = Vec::new();
-        for o in fitted.iter().chain(&held_out) {
-            if let Some(d) = read_detail(&dir.join(BEST_DIR).join(detail_file(o.mass_mg)))? {
-                details.push(d);
-            }
-        }
-        let objective = read_objective(&dir.join("evaluations.csv"))?;
-        let validation_md =
-            std::fs::read_to_string(dir.join(VALIDATION_DIR).join("validation.md")).ok();
-        Ok(Results {
-            dim,
-            kind: "calibration",
-            fitted,
-            held_out,
-            details,
-            objective,
-            validation_md,
-            holdout_experiment,
-            plausible,
-            fresh_seeds,
-            search_best: if fresh.is_some() {
-                search_best
-            } else {
-                Vec::new()
-            },
-        })
-    } else if v.get("n_fluid").is_some() {
-        let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
+    if !matches!(kind.dim, Some(2 | 3)) {
+        return Err(format!(
+            "{}: no `dim` of 2 or 3: not a dropcal result",
+            path.display()
+        ));
+    }
+    if kind.best_outcomes.is_some() {
+        calibration_results(dir, &CalibrationSummary::read(&path)?)
+    } else if kind.n_fluid.is_some() {
+        let s = SimulationSummary::read(&path)?;
         let outcome = SimOutcome {
-            mass_mg: f("mass_mg").ok_or_else(|| format!("{}: no `mass_mg`", path.display()))?,
-            stable: v.get("stable").and_then(|x| x.as_bool()).unwrap_or(false),
-            receding_deg: f("receding_deg"),
-            advancing_deg: f("advancing_deg"),
-            receding_err_deg: f("receding_err_deg"),
-            advancing_err_deg: f("advancing_err_deg"),
-            status: v
-                .get("status")
-                .and_then(|s| serde_json::from_value(s.clone()).ok()),
-            instability: v
-                .get("instability")
-                .filter(|x| !x.is_null())
-                .map(|x| x.to_string()),
-            wall_time_s: f("wall_time_s").unwrap_or(0.0),
+            mass_mg: s.mass_mg,
+            stable: s.stable,
+            angles: s.angles,
+            status: s.status_detail.map(|d| d.status),
+            instability: s.instability.map(|i| i.to_string()),
+            wall_time_s: s.wall_time_s,
         };
         let details = read_detail(&dir.join("detail.json"))?.into_iter().collect();
         Ok(Results {
-            dim,
+            dim: s.dim,
             kind: "simulation",
             fitted: vec![outcome],
-            held_out: Vec::new(),
             details,
-            objective: Vec::new(),
-            validation_md: None,
             ..Default::default()
         })
     } else {
@@ -175,6 +96,54 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
             path.display()
         ))
     }
+}
+
+/// A saved figure file, if there is one.
+fn read_detail(p: &Path) -> Result<Option<Detail>, String> {
+    match std::fs::read_to_string(p) {
+        Ok(t) => serde_json::from_str(&t)
+            .map(Some)
+            .map_err(|e| format!("{}: older or unknown format ({e})", p.display())),
+        Err(_) => Ok(None),
+    }
+}
+
+/// A calibration's results: the best point with fresh seeds where the calibration made one
+/// (older summaries have only the search's reading of it).
+fn calibration_results(dir: &Path, s: &CalibrationSummary) -> Result<Results, String> {
+    let (fitted, held_out, fresh_seeds, search_best) = match &s.fresh {
+        Some(f) => (
+            f.outcomes.clone(),
+            f.holdout_outcomes.clone(),
+            f.seeds.clone(),
+            s.best_outcomes.clone(),
+        ),
+        None => (
+            s.best_outcomes.clone(),
+            s.holdout_outcomes.clone(),
+            Vec::new(),
+            Vec::new(),
+        ),
+    };
+    let mut details = Vec::new();
+    for o in fitted.iter().chain(&held_out) {
+        if let Some(d) = read_detail(&dir.join(BEST_DIR).join(detail_file(o.mass_mg)))? {
+            details.push(d);
+        }
+    }
+    Ok(Results {
+        dim: s.dim,
+        kind: "calibration",
+        fitted,
+        held_out,
+        details,
+        objective: read_objective(&dir.join("evaluations.csv"))?,
+        validation_md: std::fs::read_to_string(dir.join(VALIDATION_DIR).join("validation.md")).ok(),
+        holdout_experiment: s.holdout_experiment.clone(),
+        plausible: s.plausible.clone(),
+        fresh_seeds,
+        search_best,
+    })
 }
 
 /// (evaluation, objective) from a calibration's `evaluations.csv`; none if it is missing.
@@ -318,9 +287,10 @@ fn write_tables(
             "Advancing angle θA",
         ),
     ] {
-        let pick = |o: &SimOutcome| match angle {
-            Angle::Receding => o.receding_deg.map(|v| (o.mass_mg, v, o.receding_err_deg)),
-            Angle::Advancing => o.advancing_deg.map(|v| (o.mass_mg, v, o.advancing_err_deg)),
+        let pick = |o: &SimOutcome| {
+            o.angles
+                .get(angle == Angle::Receding)
+                .map(|r| (o.mass_mg, r.deg, Some(r.err_deg)))
         };
         let exp: Vec<(f64, f64, Option<f64>)> = obs
             .iter()
@@ -488,10 +458,10 @@ fn search_table(search: &[SimOutcome], fresh: &[SimOutcome]) -> String {
         md += &format!(
             "| {} | {} | {} | {} | {} | {} | {} |\n",
             s.mass_mg,
-            f(s.receding_deg),
-            f(r.and_then(|o| o.receding_deg)),
-            f(s.advancing_deg),
-            f(r.and_then(|o| o.advancing_deg)),
+            f(s.angles.receding_deg()),
+            f(r.and_then(|o| o.angles.receding_deg())),
+            f(s.angles.advancing_deg()),
+            f(r.and_then(|o| o.angles.advancing_deg())),
             st(Some(s)),
             st(r)
         );
@@ -569,10 +539,10 @@ fn angles_csv(d: &Detail) -> Vec<u8> {
     for s in &d.series {
         w.write_record([
             format!("{:.6}", s.t_s),
-            o(s.receding_deg),
-            o(s.receding_err_deg),
-            o(s.advancing_deg),
-            o(s.advancing_err_deg),
+            o(s.angles.receding_deg()),
+            o(s.angles.receding_err_deg()),
+            o(s.angles.advancing_deg()),
+            o(s.angles.advancing_err_deg()),
         ])
         .expect("in-memory");
     }

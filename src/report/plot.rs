@@ -205,7 +205,12 @@ impl Figure for AngleVsTime<'_> {
             d.series
                 .iter()
                 .filter_map(|s| {
-                    if r { s.receding_deg } else { s.advancing_deg }.map(|a| (ms(s.t_s), a))
+                    if r {
+                        s.angles.receding_deg()
+                    } else {
+                        s.angles.advancing_deg()
+                    }
+                    .map(|a| (ms(s.t_s), a))
                 })
                 .collect()
         };

@@ -40,14 +40,9 @@ pub struct Table {
 }
 
 fn ours(o: &SimOutcome, a: Angle) -> Option<(f64, f64)> {
-    match a {
-        Angle::Receding => o
-            .receding_deg
-            .map(|v| (v, o.receding_err_deg.unwrap_or(0.0))),
-        Angle::Advancing => o
-            .advancing_deg
-            .map(|v| (v, o.advancing_err_deg.unwrap_or(0.0))),
-    }
+    o.angles
+        .get(a == Angle::Receding)
+        .map(|r| (r.deg, r.err_deg))
 }
 
 fn exp_of(e: &Observation, a: Angle) -> f64 {

@@ -160,6 +160,7 @@ pub struct CalibrationSummary {
     pub method: Method,
     pub budget: usize,
     pub seed: u64,
+    #[serde(default)]
     pub jitter_seeds: Vec<u64>,
     pub fitted_masses_mg: Vec<f64>,
     pub holdout_masses_mg: Vec<f64>,
@@ -173,21 +174,23 @@ pub struct CalibrationSummary {
     pub best_objective: Objective,
     pub best_outcomes: Vec<SimOutcome>,
     /// the best point re-simulated with fresh seeds, at the fitted and the held-out masses:
-    /// the result
-    pub fresh: FreshResult,
+    /// the result (absent from summaries written before fresh seeds)
+    pub fresh: Option<FreshResult>,
     /// the experiment at the held-out masses (interpolated between measured masses)
+    #[serde(default)]
     pub holdout_experiment: Vec<Observation>,
     pub holdout_outcomes: Vec<SimOutcome>,
     pub holdout_objective: Option<Objective>,
-    /// every evaluated point's implausibility and the plausible region
-    ///
-    pub plausible: HistoryMatch,
+    /// every evaluated point's implausibility and the plausible region (absent from older
+    /// summaries)
+    pub plausible: Option<HistoryMatch>,
     /// with two or more seeds: the seeds' angles at the best point and the noise floor
     pub seed_scatter: Option<SeedScatter>,
     pub simulations_run: usize,
     pub simulations_in_store_before: usize,
     /// the search's wall time and the held-out masses' apart (s)
     pub wall_time_s: f64,
+    #[serde(default)]
     pub holdout_wall_time_s: f64,
 }
 

@@ -18,10 +18,8 @@ pub struct Tangent {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AngleSample {
     pub t_s: f64,
-    pub receding_deg: Option<f64>,
-    pub receding_err_deg: Option<f64>,
-    pub advancing_deg: Option<f64>,
-    pub advancing_err_deg: Option<f64>,
+    #[serde(flatten)]
+    pub angles: crate::results::Readings,
 }
 
 /// Everything the time and side-view figures of one simulation show.

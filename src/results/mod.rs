@@ -4,9 +4,13 @@
 pub mod calibration;
 pub mod detail;
 pub mod outcome;
+pub mod reading;
+pub mod simulation;
 
 pub use detail::{AngleSample, Detail, Tangent};
 pub use outcome::SimOutcome;
+pub use reading::{Reading, Readings};
+pub use simulation::{Cause, Instability, Plan, SimulationSummary, StopReason};
 
 use serde::{Deserialize, Serialize};
 

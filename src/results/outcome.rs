@@ -1,6 +1,7 @@
 //! What one simulation of one mass gave, as the calibration, the regression and the report
 //! read it.
 
+use crate::results::Readings;
 use crate::status::Status;
 use serde::{Deserialize, Serialize};
 
@@ -9,10 +10,9 @@ use serde::{Deserialize, Serialize};
 pub struct SimOutcome {
     pub mass_mg: f64,
     pub stable: bool,
-    pub receding_deg: Option<f64>,
-    pub advancing_deg: Option<f64>,
-    pub receding_err_deg: Option<f64>,
-    pub advancing_err_deg: Option<f64>,
+    /// the window's angles (seed means, where seeds were averaged)
+    #[serde(flatten)]
+    pub angles: Readings,
     pub status: Option<Status>,
     /// where and why it blew up, if it did
     pub instability: Option<String>,
@@ -25,10 +25,7 @@ impl SimOutcome {
         SimOutcome {
             mass_mg,
             stable: false,
-            receding_deg: None,
-            advancing_deg: None,
-            receding_err_deg: None,
-            advancing_err_deg: None,
+            angles: Readings::default(),
             status: None,
             instability: Some(reason),
             wall_time_s,

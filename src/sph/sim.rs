@@ -16,8 +16,8 @@ use super::particles::{Fluid, Wall};
 use super::vector::{Vector, axpy, dot, is_finite, norm2, sub};
 use super::viscosity::Monaghan;
 use super::wall::{WallPressure, WetRule, extrapolated_pressure, wets_by_distance};
+pub use crate::results::simulation::{Cause, Instability, Plan};
 use rayon::prelude::*;
-use serde::Serialize;
 
 /// Everything the solver needs, in SI units, already resolved from the configuration.
 #[derive(Clone, Debug)]
@@ -111,57 +111,6 @@ pub struct Limits<const D: usize> {
     pub wall_end: Option<f64>,
 }
 
-/// Which terms are in the step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct Plan {
-    pub viscosity: bool,
-    pub cohesion: bool,
-    pub wall: bool,
-    pub adhesion: bool,
-    /// the density integrated from the continuity equation (from ρ₀ at the start)
-    pub continuity: bool,
-    pub shifting: bool,
-}
-
-/// Why a run was stopped as unstable.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "kind")]
-pub enum Cause {
-    /// a position, acceleration or density became NaN or infinite
-    NonFinite,
-    /// ρ/ρ₀ − 1 exceeded the limit
-    Compression { value: f64, limit: f64 },
-    /// a fluid particle left the domain box
-    LeftDomain,
-    /// a fluid particle passed through the wall surface
-    CrossedWall,
-}
-
-impl std::fmt::Display for Cause {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Cause::NonFinite => write!(f, "non-finite value"),
-            Cause::Compression { value, limit } => {
-                write!(f, "density error ρ/ρ0 − 1 = {value:.3} beyond {limit}")
-            }
-            Cause::LeftDomain => write!(f, "particle left the domain"),
-            Cause::CrossedWall => write!(f, "particle crossed the wall"),
-        }
-    }
-}
-
-impl Cause {
-    /// A short name for tables: `non-finite`, `density`, `left-domain`, `crossed-wall`.
-    pub fn short(&self) -> &'static str {
-        match self {
-            Cause::NonFinite => "non-finite",
-            Cause::Compression { .. } => "density",
-            Cause::LeftDomain => "left-domain",
-            Cause::CrossedWall => "crossed-wall",
-        }
-    }
-}
-
 /// The phases of a step ([`Simulation::run_phase`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
@@ -175,26 +124,6 @@ pub enum Phase {
     Forces,
     /// the leapfrog's kick and drift
     Integrate,
-}
-
-/// Where and when a run blew up.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Instability {
-    pub step: u64,
-    pub time_s: f64,
-    pub cause: Cause,
-    pub particle: usize,
-    pub position_m: Vec<f64>,
-}
-
-impl std::fmt::Display for Instability {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "unstable at step {} (t = {:.6} s): {} (fluid particle {} at {:?} m)",
-            self.step, self.time_s, self.cause, self.particle, self.position_m
-        )
-    }
 }
 
 /// What a completed step reports.

@@ -41,12 +41,20 @@ fn the_job_writes_its_summary_and_resumes_from_its_store() {
     );
     // the result is the best point re-simulated with seeds the search never used
     let base_seed = job.base.scene.seed;
-    assert_eq!(s.fresh.seeds, vec![base_seed + 1000, base_seed + 1001]);
-    assert!(s.fresh.seeds.iter().all(|f| !s.jitter_seeds.contains(f)));
-    assert_eq!(s.fresh.outcomes.len(), 1);
-    assert_eq!(s.fresh.holdout_outcomes, s.holdout_outcomes);
+    let fresh = s
+        .fresh
+        .as_ref()
+        .expect("a calibration writes its fresh result");
+    assert_eq!(fresh.seeds, vec![base_seed + 1000, base_seed + 1001]);
+    assert!(fresh.seeds.iter().all(|f| !s.jitter_seeds.contains(f)));
+    assert_eq!(fresh.outcomes.len(), 1);
+    assert_eq!(fresh.holdout_outcomes, s.holdout_outcomes);
     assert_eq!(
-        s.plausible.points.len(),
+        s.plausible
+            .as_ref()
+            .expect("and its plausible region")
+            .points
+            .len(),
         2,
         "both evaluated points are assessed"
     );

@@ -6,6 +6,7 @@ mod cli;
 #[cfg(feature = "mpi")]
 mod mpi;
 mod props;
+mod records;
 mod regress;
 mod solver;
 mod stress;

@@ -211,7 +211,7 @@ fn the_regress_job_makes_a_baseline_and_passes_against_it() {
     assert_eq!(r.history_rows, 1);
     let angles = |r: &dropcal::regress::RegressReport| {
         let m = &r.results[0].masses[0];
-        (m.receding_deg, m.advancing_deg, m.status)
+        (m.angles, m.status)
     };
     assert_eq!(angles(&r), angles(&made), "deterministic");
     let lines = std::fs::read_to_string(dir.join("history.csv")).unwrap();
