@@ -270,116 +270,20 @@ fn measure(a: MeasureArgs) -> ExitCode {
             a.slab_width
         ));
     }
-    let mut dim = 0;
-    let mut frames: Vec<Vec<[f64; 3]>> = Vec::new();
-    for f in &a.files {
-        let (d, pts) = match dropcal::output::read_fluid_positions(f) {
-            Ok(r) => r,
-            Err(e) => return input_error(e),
-        };
-        if dim != 0 && d != dim {
-            return input_error(format!("{}: a {d}D file among {dim}D frames", f.display()));
-        }
-        dim = d;
-        frames.push(
-            pts.iter()
-                .map(|v| [v[0], v[1], v.get(2).copied().unwrap_or(0.0)])
-                .collect(),
-        );
-    }
-    let opts = MeasureOptions {
-        method: a.method,
-        wall_x: a.wall_x,
-        slab_width: a.slab_width,
-        bootstrap: a.bootstrap,
-        planes: a.planes,
+    let job = measure::job::MeasureJob {
+        files: a.files,
+        options: MeasureOptions {
+            method: a.method,
+            wall_x: a.wall_x,
+            slab_width: a.slab_width,
+            bootstrap: a.bootstrap,
+            planes: a.planes,
+        },
     };
-    let res = if dim == 2 {
-        let p: Vec<Vec<[f64; 2]>> = frames
-            .iter()
-            .map(|f| f.iter().map(|v| [v[0], v[1]]).collect())
-            .collect();
-        let refs: Vec<&[[f64; 2]]> = p.iter().map(|f| f.as_slice()).collect();
-        measure::measure_window::<2>(&refs, &opts)
-    } else {
-        let refs: Vec<&[[f64; 3]]> = frames.iter().map(|f| f.as_slice()).collect();
-        measure::measure_window::<3>(&refs, &opts)
-    };
-    let names: Vec<String> = a.files.iter().map(|f| f.display().to_string()).collect();
-    let r = match res {
-        Ok(r) => r,
-        Err(e) => return input_error(format!("{}: {e}", names.join(", "))),
-    };
-    if a.json {
-        let j = serde_json::json!({
-            "dim": dim,
-            "method": a.method.name(),
-            "frames": r.frames,
-            "n_particles": frames[0].len(),
-            "receding_deg": r.receding.deg,
-            "receding_err_deg": r.receding.err_deg,
-            "advancing_deg": r.advancing.deg,
-            "advancing_err_deg": r.advancing.err_deg,
-            "receding_contact_m": r.receding.contact_m,
-            "advancing_contact_m": r.advancing.contact_m,
-            "contact_length_m": r.contact_length_m,
-            "film_above_m": r.film_above_m,
-            "film_below_m": r.film_below_m,
-            "spacing_m": r.spacing_m,
-            "n_profile": r.n_profile,
-            "misfit": r.misfit,
-            "quadratic_sections": r.quadratic,
-            "profile_m": r.profile_m,
-        });
-        println!("{j}");
-    } else {
-        let up = if dim == 2 { "y" } else { "z" };
-        println!(
-            "receding  θR = {:6.2}° ± {:.2}°  at {up} = {:.4} mm",
-            r.receding.deg,
-            r.receding.err_deg,
-            r.receding.contact_m[1] * 1e3
-        );
-        println!(
-            "advancing θA = {:6.2}° ± {:.2}°  at {up} = {:.4} mm",
-            r.advancing.deg,
-            r.advancing.err_deg,
-            r.advancing.contact_m[1] * 1e3
-        );
-        println!(
-            "contact length {:.4} mm = {:.1} particle spacings (Δ = {:.4} mm); {} particles in the side view",
-            r.contact_length_m * 1e3,
-            r.contact_length_m / r.spacing_m,
-            r.spacing_m * 1e3,
-            r.n_profile
-        );
-        if r.film_above_m > 0.0 || r.film_below_m > 0.0 {
-            println!(
-                "film along the wall: {:.4} mm above, {:.4} mm below the contact points",
-                r.film_above_m * 1e3,
-                r.film_below_m * 1e3
-            );
-        }
-        println!(
-            "reader {} on {} frame(s), {} section(s){}; ± is one standard uncertainty",
-            a.method.name(),
-            r.frames,
-            r.n_surface,
-            if r.quadratic > 0 {
-                format!(
-                    ", {} of them beyond the Young–Laplace model (quadratic curvature term)",
-                    r.quadratic
-                )
-            } else {
-                String::new()
-            }
-        );
-        if r.misfit > measure::drop_shape::MISFIT_LIMIT {
-            println!(
-                "warning: the fitted profile misses the particles by {:.0} % of the bulk indicator (rms): the section is not droplet-shaped and its angles are unreliable",
-                100.0 * r.misfit
-            );
-        }
+    match measure::job::run(&job) {
+        Ok(m) if a.json => println!("{}", m.to_json()),
+        Ok(m) => println!("{m}"),
+        Err(e) => return input_error(e),
     }
     ExitCode::SUCCESS
 }

@@ -18,6 +18,7 @@
 pub mod accuracy;
 pub mod circle;
 pub mod drop_shape;
+pub mod job;
 pub mod kernel;
 pub mod synthetic;
 pub mod young_laplace;

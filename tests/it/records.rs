@@ -17,7 +17,10 @@ fn committed_summaries() -> Vec<PathBuf> {
         }
     }
     let mut out = Vec::new();
-    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("reports"), &mut out);
+    walk(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("reports"),
+        &mut out,
+    );
     out.sort();
     out
 }
