@@ -7,7 +7,19 @@ use crate::config::Config;
 use crate::output::write_atomic;
 use crate::results::Detail;
 use crate::results::SimOutcome;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// One stored simulation: the code and configuration that made it, and its outcome.
+#[derive(Serialize, Deserialize)]
+struct Entry {
+    version: String,
+    /// the sources' hash (`crate::SOURCE_HASH`)
+    source: String,
+    /// the resolved configuration (`Config::to_toml`)
+    config: String,
+    outcome: SimOutcome,
+}
 
 /// A folder of finished simulations.
 #[derive(Clone, Debug)]
@@ -44,15 +56,19 @@ impl Store {
     /// the same, guarding against a hash collision).
     pub fn get(&self, cfg: &Config) -> Option<SimOutcome> {
         let text = std::fs::read_to_string(self.path(cfg)).ok()?;
-        let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-        if v.get("config")?.as_str()? != cfg.to_toml() {
-            return None;
-        }
-        serde_json::from_value(v.get("outcome")?.clone()).ok()
+        let e: Entry = serde_json::from_str(&text).ok()?;
+        (e.config == cfg.to_toml()).then_some(e.outcome)
     }
 
     pub fn put(&self, cfg: &Config, outcome: &SimOutcome) -> std::io::Result<()> {
-        let v = serde_json::json!({ "version": crate::VERSION, "source": crate::SOURCE_HASH, "config": cfg.to_toml(), "outcome": outcome });
+        let e = Entry {
+            version: crate::VERSION.to_string(),
+            source: crate::SOURCE_HASH.to_string(),
+            config: cfg.to_toml(),
+            outcome: outcome.clone(),
+        };
+        // through a JSON value: its keys sorted at every level
+        let v = serde_json::to_value(&e).expect("serialises");
         write_atomic(
             &self.path(cfg),
             serde_json::to_string_pretty(&v)
