@@ -420,15 +420,124 @@ pub fn simulate<const D: usize>(
 ) -> Result<RunResult<D>, RunError> {
     let started = Instant::now();
     let (mut sim, sc) = setup::<D>(cfg)?;
-    let n_fluid = sim.fluid.len();
-    let n_wall = sim.wall.len();
-    let t_end = cfg.run.t_end;
     let (dt_sound, dt_force, mut warnings) = step_limits(cfg, sim.max_acceleration());
-    let mut t_window = t_end * (1.0 - cfg.measure.angle_window);
+    let t_end = cfg.run.t_end;
     let mut reader = measure::Session::new(measure_options(cfg, 0));
+    let rec = step_to_the_end(&mut sim, sc.dx, cfg, opts, &mut reader, observer)?;
+    let stable = rec.instability.is_none();
+    let t_window = if rec.stop == StopReason::Settled {
+        // the last angle window before the stop, as the criterion compared it
+        sim.time() - cfg.measure.angle_window * t_end
+    } else {
+        t_end * (1.0 - cfg.measure.angle_window)
+    };
+    let window = if stable {
+        read_angle_window(
+            &mut reader,
+            &rec.frames,
+            t_window.min(sim.time()),
+            cfg.measure.bootstrap,
+            &mut warnings,
+        )
+    } else {
+        None
+    };
+    let up_series: Vec<f64> = rec.samples.iter().map(|s| s.com[D - 1]).collect();
+    let times: Vec<f64> = rec.samples.iter().map(|s| s.t).collect();
+    let status_result = if stable && sim.time() > cfg.run.t_gravity {
+        status::classify(
+            &times,
+            &up_series,
+            cfg.run.t_gravity,
+            cfg.measure.status_window,
+            cfg.measure.status_threshold_mm_s,
+            rec.stop == StopReason::WallEnd,
+        )
+    } else {
+        None
+    };
+    let wall_time = started.elapsed().as_secs_f64();
+    let last = rec.samples.last().expect("at least one sample");
+    let up = D - 1;
+    let n_fluid = sim.fluid.len();
+    let summary = Summary {
+        version: crate::VERSION.to_string(),
+        dim: D,
+        mass_mg: cfg.scene.mass_mg,
+        particle_mass_total_mg: (D == 3)
+            .then_some(n_fluid as f64 * cfg.scene.particle_mass_kg * 1e6),
+        n_fluid,
+        n_wall: sim.wall.len(),
+        n_wall_active: sim.active_wall_count(),
+        block_sides: sc.sides.to_vec(),
+        plan: sim.plan,
+        steps: sim.steps(),
+        neighbour_rebuilds: sim.neighbour_rebuilds(),
+        t_end_s: sim.time(),
+        stop_reason: rec.stop,
+        wall_time_s: wall_time,
+        steps_per_s: sim.steps() as f64 / wall_time.max(1e-9),
+        fluid_particle_steps_per_s: (sim.steps() as f64 * n_fluid as f64) / wall_time.max(1e-9),
+        dt_s: cfg.sph.dt,
+        dt_limit_sound_s: dt_sound,
+        dt_limit_force_s: dt_force,
+        warnings,
+        stable,
+        instability: rec.instability,
+        slide_mm: rec
+            .com_at_gravity
+            .as_ref()
+            .map(|c| (c[up] - last.com[up]) * 1e3),
+        com_at_gravity_m: rec.com_at_gravity,
+        com_final_m: last.com.clone(),
+        final_speed_down_mm_s: -last.vcom[up] * 1e3,
+        angle_method: cfg.measure.method.name().to_string(),
+        window_frames: window.as_ref().map_or(0, |a| a.frames),
+        angle_misfit: window.as_ref().map(|a| a.misfit),
+        angle_quadratic_sections: window.as_ref().map_or(0, |a| a.quadratic),
+        contact_length_mm: window.as_ref().map(|a| a.contact_length_m * 1e3),
+        film_above_mm: window.as_ref().map(|a| a.film_above_m * 1e3),
+        film_below_mm: window.as_ref().map(|a| a.film_below_m * 1e3),
+        angles: window.as_ref().map(|a| a.readings()).unwrap_or_default(),
+        status: status_result.as_ref().map(|s| s.status.to_string()),
+        status_detail: status_result,
+    };
+    Ok(RunResult {
+        config: cfg.clone(),
+        summary,
+        samples: rec.samples,
+        sim,
+    })
+}
+
+/// What the stepping recorded.
+struct Record<const D: usize> {
+    samples: Vec<Sample>,
+    /// the positions of the samples of the last angle window (time, fluid positions), read
+    /// jointly at the end
+    frames: Vec<(f64, Vec<[f64; D]>)>,
+    /// centre of mass when gravity came on
+    com_at_gravity: Option<Vec<f64>>,
+    instability: Option<Instability>,
+    stop: StopReason,
+}
+
+/// Step to `run.t_end` (or `max_steps`, the wall's end, a blow-up or a settled answer),
+/// sampling every `run.sample_dt` (with the angles inside the angle window, or always with
+/// `measure.angles_in_timeseries`), keeping the angle window's frames, writing VTK snapshots
+/// and calling `observer` every 200 steps. The last sample is at the last step.
+fn step_to_the_end<const D: usize>(
+    sim: &mut Simulation<D>,
+    dx: f64,
+    cfg: &Config,
+    opts: &RunOptions,
+    reader: &mut measure::Session,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<Record<D>, RunError> {
+    let t_end = cfg.run.t_end;
+    let t_window = t_end * (1.0 - cfg.measure.angle_window);
     let angles_at = |t: f64| cfg.measure.angles_in_timeseries || t >= t_window - 1e-12;
-    let mut samples = vec![sample(&sim, sc.dx, angles_at(0.0).then_some(&mut reader))];
-    // the positions of the samples of the last angle window, read jointly at the end
+    let mut samples = vec![sample(sim, dx, angles_at(0.0).then_some(&mut *reader))];
     let w_angle = cfg.measure.angle_window * t_end;
     let mut frames: Vec<(f64, Vec<[f64; D]>)> = vec![(sim.time(), sim.fluid.pos.clone())];
     let keep_frame = |frames: &mut Vec<(f64, Vec<[f64; D]>)>, sim: &Simulation<D>| {
@@ -455,7 +564,7 @@ pub fn simulate<const D: usize>(
         Ok(())
     };
     if opts.vtk_every > 0 {
-        write_vtk(&sim, 0)?;
+        write_vtk(sim, 0)?;
     }
     // a time epsilon so that t_end = k·Δt ends after k steps despite round-off
     let eps = 1e-6 * cfg.sph.dt;
@@ -481,12 +590,12 @@ pub fn simulate<const D: usize>(
             }
         }
         if com_at_gravity.is_none() && sim.time() >= cfg.run.t_gravity - eps {
-            com_at_gravity = Some(sample(&sim, sc.dx, None).com);
+            com_at_gravity = Some(sample(sim, dx, None).com);
         }
         if sim.time() >= next_sample - eps {
             let with_angles = angles_at(sim.time());
-            samples.push(sample(&sim, sc.dx, with_angles.then_some(&mut reader)));
-            keep_frame(&mut frames, &sim);
+            samples.push(sample(sim, dx, with_angles.then_some(&mut *reader)));
+            keep_frame(&mut frames, sim);
             next_sample += cfg.run.sample_dt;
             if cfg.run.early_stop && settled(&samples, D - 1, cfg) {
                 stop = StopReason::Settled;
@@ -494,7 +603,7 @@ pub fn simulate<const D: usize>(
             }
         }
         if opts.vtk_every > 0 && sim.steps() % opts.vtk_every == 0 {
-            write_vtk(&sim, sim.steps())?;
+            write_vtk(sim, sim.steps())?;
         }
         if sim.steps() % 200 == 0 {
             observer(&Progress {
@@ -509,94 +618,20 @@ pub fn simulate<const D: usize>(
     match samples.last_mut() {
         Some(s) if s.t >= sim.time() => {
             if s.angles.receding_deg().is_none() && stable {
-                *s = sample(&sim, sc.dx, Some(&mut reader));
+                *s = sample(sim, dx, Some(&mut *reader));
             }
         }
-        _ => samples.push(sample(&sim, sc.dx, stable.then_some(&mut reader))),
+        _ => samples.push(sample(sim, dx, stable.then_some(&mut *reader))),
     }
     if frames.last().is_none_or(|f| f.0 < sim.time()) {
-        keep_frame(&mut frames, &sim);
+        keep_frame(&mut frames, sim);
     }
-    if stop == StopReason::Settled {
-        // the last angle window before the stop, as the criterion compared it
-        t_window = sim.time() - cfg.measure.angle_window * t_end;
-    }
-    let window = if stable {
-        read_angle_window(
-            &mut reader,
-            &frames,
-            t_window.min(sim.time()),
-            cfg.measure.bootstrap,
-            &mut warnings,
-        )
-    } else {
-        None
-    };
-    let angles = window.as_ref().map(|a| a.readings()).unwrap_or_default();
-    let up_series: Vec<f64> = samples.iter().map(|s| s.com[D - 1]).collect();
-    let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
-    let status_result = if stable && sim.time() > cfg.run.t_gravity {
-        status::classify(
-            &times,
-            &up_series,
-            cfg.run.t_gravity,
-            cfg.measure.status_window,
-            cfg.measure.status_threshold_mm_s,
-            stop == StopReason::WallEnd,
-        )
-    } else {
-        None
-    };
-    let wall_time = started.elapsed().as_secs_f64();
-    let last = samples.last().expect("at least one sample");
-    let up = D - 1;
-    let slide_mm = com_at_gravity
-        .as_ref()
-        .map(|c| (c[up] - last.com[up]) * 1e3);
-    let summary = Summary {
-        version: crate::VERSION.to_string(),
-        dim: D,
-        mass_mg: cfg.scene.mass_mg,
-        particle_mass_total_mg: (D == 3)
-            .then_some(n_fluid as f64 * cfg.scene.particle_mass_kg * 1e6),
-        n_fluid,
-        n_wall,
-        n_wall_active: sim.active_wall_count(),
-        block_sides: sc.sides.to_vec(),
-        plan: sim.plan,
-        steps: sim.steps(),
-        neighbour_rebuilds: sim.neighbour_rebuilds(),
-        t_end_s: sim.time(),
-        stop_reason: stop,
-        wall_time_s: wall_time,
-        steps_per_s: sim.steps() as f64 / wall_time.max(1e-9),
-        fluid_particle_steps_per_s: (sim.steps() as f64 * n_fluid as f64) / wall_time.max(1e-9),
-        dt_s: cfg.sph.dt,
-        dt_limit_sound_s: dt_sound,
-        dt_limit_force_s: dt_force,
-        warnings,
-        stable,
-        instability,
-        com_at_gravity_m: com_at_gravity,
-        com_final_m: last.com.clone(),
-        slide_mm,
-        final_speed_down_mm_s: -last.vcom[up] * 1e3,
-        angle_method: cfg.measure.method.name().to_string(),
-        window_frames: window.as_ref().map_or(0, |a| a.frames),
-        angle_misfit: window.as_ref().map(|a| a.misfit),
-        angle_quadratic_sections: window.as_ref().map_or(0, |a| a.quadratic),
-        contact_length_mm: window.as_ref().map(|a| a.contact_length_m * 1e3),
-        film_above_mm: window.as_ref().map(|a| a.film_above_m * 1e3),
-        film_below_mm: window.as_ref().map(|a| a.film_below_m * 1e3),
-        angles,
-        status: status_result.as_ref().map(|s| s.status.to_string()),
-        status_detail: status_result,
-    };
-    Ok(RunResult {
-        config: cfg.clone(),
-        summary,
+    Ok(Record {
         samples,
-        sim,
+        frames,
+        com_at_gravity,
+        instability,
+        stop,
     })
 }
 

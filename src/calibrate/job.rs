@@ -177,11 +177,6 @@ pub fn run(
     let holdout_objective = fresh.holdout_objective.clone();
     let fresh_seeds = fresh.seeds.clone();
     let holdout_wall_time_s = fresh.wall_time_s;
-    let best_cfg = {
-        let mut c = sim.config(&cal.best.params, base.scene.mass_mg);
-        c.scene.mass_mg = base.scene.mass_mg;
-        c
-    };
     let seed_scatter = sim.seed_scatter(&cal.best.params, &fit, &job.obs);
     let p = cal.best.params;
     let summary = CalibrationSummary {
@@ -216,6 +211,33 @@ pub fn run(
         wall_time_s: cal.wall_time_s,
         holdout_wall_time_s,
     };
+    write_folder(job, &sim, &cal, &fit, &summary, fresh_seeds[0])?;
+    if job.validate {
+        validate_best(
+            &sim.config(&cal.best.params, 10.0),
+            &out.join(VALIDATION_DIR),
+        )?;
+    }
+    Ok(summary)
+}
+
+/// The calibration's folder: `best.toml`, `evaluations.csv`, `summary.json` and the best
+/// parameters' figure data (`best/m<mass>.json`, from the store's run with the first fresh
+/// seed), each written atomically.
+fn write_folder(
+    job: &CalibrateJob,
+    sim: &SphSimulator,
+    cal: &super::Calibration,
+    fit: &[f64],
+    summary: &CalibrationSummary,
+    fresh_seed: u64,
+) -> Result<(), String> {
+    let out = &job.out;
+    let best_cfg = {
+        let mut c = sim.config(&cal.best.params, job.base.scene.mass_mg);
+        c.scene.mass_mg = job.base.scene.mass_mg;
+        c
+    };
     let w = |name: &str, bytes: &[u8]| {
         write_atomic(&out.join(name), bytes)
             .map_err(|e| format!("{}: {e}", out.join(name).display()))
@@ -223,14 +245,14 @@ pub fn run(
     w("best.toml", best_cfg.to_toml().as_bytes())?;
     w(
         "evaluations.csv",
-        &super::evaluations_csv(&cal.evaluations, &fit),
+        &super::evaluations_csv(&cal.evaluations, fit),
     )?;
     w("summary.json", summary.to_json().as_bytes())?;
     // the best parameters' figure data, which the report draws
     let best_dir = out.join(BEST_DIR);
     for &m in fit.iter().chain(&job.holdout) {
         let mut c = sim.config(&cal.best.params, m);
-        c.scene.seed = fresh_seeds[0];
+        c.scene.seed = fresh_seed;
         if let Some(d) = sim.store.get_detail(&c) {
             let bytes = serde_json::to_vec(&d).expect("serialises");
             std::fs::create_dir_all(&best_dir)
@@ -238,27 +260,29 @@ pub fn run(
                 .map_err(|e| format!("{}: {e}", best_dir.display()))?;
         }
     }
-    if job.validate {
-        let cfg = sim.config(&cal.best.params, 10.0);
-        let vdir = out.join(VALIDATION_DIR);
-        eprintln!("validating the best parameters (quick) …");
-        match crate::validate::validate(&cfg, &crate::validate::Plan::new(true)) {
-            Ok(v) => {
-                let md = crate::validate::document(&v, true);
-                std::fs::create_dir_all(&vdir)
-                    .and_then(|_| write_atomic(&vdir.join("validation.md"), md.as_bytes()))
-                    .and_then(|_| {
-                        write_atomic(
-                            &vdir.join("validation.csv"),
-                            &crate::validate::csv(&v.checks),
-                        )
-                    })
-                    .map_err(|e| format!("{}: {e}", vdir.display()))?;
-            }
-            Err(e) => eprintln!("warning: no validation: {e}"),
+    Ok(())
+}
+
+/// `--validate`: the quick validation of the best parameters at 10 mg into `vdir`; a
+/// validation that cannot run is a warning, not a failed calibration.
+fn validate_best(cfg: &crate::config::Config, vdir: &std::path::Path) -> Result<(), String> {
+    eprintln!("validating the best parameters (quick) …");
+    match crate::validate::validate(cfg, &crate::validate::Plan::new(true)) {
+        Ok(v) => {
+            let md = crate::validate::document(&v, true);
+            std::fs::create_dir_all(vdir)
+                .and_then(|_| write_atomic(&vdir.join("validation.md"), md.as_bytes()))
+                .and_then(|_| {
+                    write_atomic(
+                        &vdir.join("validation.csv"),
+                        &crate::validate::csv(&v.checks),
+                    )
+                })
+                .map_err(|e| format!("{}: {e}", vdir.display()))?;
         }
+        Err(e) => eprintln!("warning: no validation: {e}"),
     }
-    Ok(summary)
+    Ok(())
 }
 
 /// The experiment at the held-out masses (interpolated between measured ones).
