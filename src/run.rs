@@ -602,10 +602,10 @@ fn step_to_the_end<const D: usize>(
                 break;
             }
         }
-        if opts.vtk_every > 0 && sim.steps() % opts.vtk_every == 0 {
+        if opts.vtk_every > 0 && sim.steps().is_multiple_of(opts.vtk_every) {
             write_vtk(sim, sim.steps())?;
         }
-        if sim.steps() % 200 == 0 {
+        if sim.steps().is_multiple_of(200) {
             observer(&Progress {
                 t: sim.time(),
                 t_end,
