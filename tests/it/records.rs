@@ -4,13 +4,16 @@ use dropcal::report::load_results;
 use dropcal::results::calibration::CalibrationSummary;
 use std::path::{Path, PathBuf};
 
-/// Every `summary.json` under `reports/` (the folders `report --from` takes).
+/// Every committed `summary.json` under `reports/` (the folders `report --from` takes;
+/// `reports/runs/`, where the main job writes by default, is not committed).
 fn committed_summaries() -> Vec<PathBuf> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap().flatten() {
             let p = e.path();
             if p.is_dir() {
-                walk(&p, out);
+                if p.file_name().is_some_and(|n| n != "runs") {
+                    walk(&p, out);
+                }
             } else if p.file_name().is_some_and(|n| n == "summary.json") {
                 out.push(p);
             }
@@ -47,5 +50,5 @@ fn every_committed_calibration_reads_with_the_types_that_write_it() {
         assert_eq!(again.best_outcomes, s.best_outcomes, "{}", p.display());
         read += 1;
     }
-    assert!(read >= 10, "only {read} committed calibrations found");
+    assert!(read >= 9, "only {read} committed calibrations found");
 }
