@@ -244,7 +244,7 @@ pub struct RunConfig {
     pub early_stop: bool,
 }
 
-/// Reading angles and status (see [`crate::angles`] and [`crate::status`]).
+/// Reading angles and status (see [`crate::measure`] and [`crate::measure::status`]).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MeasureConfig {

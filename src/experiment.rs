@@ -1,7 +1,7 @@
 //! The digitised experiment (Zhuang et al., via the thesis's tables 4.2–4.4): loading and
 //! validating `data/experiment.csv`.
 
-use crate::status::Status;
+use crate::results::status::Status;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -20,7 +20,6 @@ pub mod run;
 pub mod scene;
 pub mod sph;
 pub mod stats;
-pub mod status;
 pub mod stress;
 pub mod validate;
 

@@ -3,6 +3,7 @@
 //! tests and validation will call, so `sph` knows no scene and no files.
 
 use crate::config::{Config, ConfigError};
+use crate::measure::status;
 use crate::measure::{self, Angles, MeasureError, MeasureOptions};
 use crate::output::{self, ParticleRow};
 pub use crate::results::simulation::{SimulationSummary as Summary, StopReason};
@@ -15,7 +16,6 @@ use crate::sph::pairwise::PairProfile;
 use crate::sph::sim::{Instability, Params, Simulation, StepEvent};
 use crate::sph::vector::norm2;
 use crate::sph::viscosity::{Monaghan, ViscosityKind};
-use crate::status;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

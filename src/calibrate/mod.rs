@@ -323,7 +323,7 @@ pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
     };
     let angles = Readings::new(avg(true), avg(false));
     // the majority's status; a tie goes to the first seed's
-    use crate::status::Status;
+    use crate::results::status::Status;
     let count = |s: Status| each.iter().filter(|o| o.status == Some(s)).count();
     let counts = [Status::Retent, Status::Moving, Status::Undecided].map(|s| (count(s), s));
     let top = counts.iter().map(|c| c.0).max().expect("three");
@@ -744,7 +744,7 @@ mod tests {
 
     impl NoisyStandIn {
         fn outcome(&self, p: &Params, mass_mg: f64, noisy: bool) -> SimOutcome {
-            use crate::status::Status;
+            use crate::results::status::Status;
             let mut o = self.clean.simulate(p, mass_mg);
             o.status = Some(if mass_mg > 22.5 * p[1] / OPT[1] {
                 Status::Moving
@@ -980,7 +980,7 @@ mod tests {
 
     #[test]
     fn seeds_average_to_one_outcome() {
-        use crate::status::Status;
+        use crate::results::status::Status;
         let o = |r: f64, a: f64, e: f64, s: Status| SimOutcome {
             mass_mg: 10.0,
             stable: true,

@@ -12,7 +12,7 @@
 //! away from the unstable region without ending the calibration.
 
 use crate::experiment::Observation;
-use crate::status::Status;
+use crate::results::status::Status;
 
 /// Penalty (in objective points) of a wrong status, per mass.
 pub const STATUS_PENALTY: f64 = 25.0;
@@ -101,8 +101,8 @@ pub fn noise_floor(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::status::Status;
     use crate::results::{Reading, Readings};
-    use crate::status::Status;
 
     fn outcome(m: f64, r: f64, a: f64, s: Status) -> SimOutcome {
         SimOutcome {

@@ -20,6 +20,7 @@ pub mod circle;
 pub mod drop_shape;
 pub mod job;
 pub mod kernel;
+pub mod status;
 pub mod synthetic;
 pub mod young_laplace;
 

@@ -54,7 +54,7 @@ pub struct SeedAngles {
     pub mass_mg: f64,
     pub receding_deg: Vec<f64>,
     pub advancing_deg: Vec<f64>,
-    pub status: Vec<Option<crate::status::Status>>,
+    pub status: Vec<Option<crate::results::status::Status>>,
 }
 
 /// A noise floor: θR and θA mean deviations (%) and the objective ½(θR + θA).

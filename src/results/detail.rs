@@ -48,7 +48,7 @@ pub struct Detail {
     /// the retent/moving fit behind the status (speed, its 95 % interval, the window), so a
     /// reader can audit a status near the threshold
     #[serde(default)]
-    pub status_fit: Option<crate::status::StatusResult>,
+    pub status_fit: Option<crate::results::status::StatusResult>,
 }
 
 impl Detail {

@@ -6,6 +6,7 @@ pub mod detail;
 pub mod outcome;
 pub mod reading;
 pub mod simulation;
+pub mod status;
 
 pub use detail::{AngleSample, Detail, Tangent};
 pub use outcome::SimOutcome;

@@ -2,7 +2,7 @@
 //! read it.
 
 use crate::results::Readings;
-use crate::status::Status;
+use crate::results::status::Status;
 use serde::{Deserialize, Serialize};
 
 /// What one simulation of one mass gave.

@@ -3,7 +3,7 @@
 //! (`crate::sph`) fill them; the report, regress and bench read them back with the same types.
 
 use crate::results::Readings;
-use crate::status::StatusResult;
+use crate::results::status::StatusResult;
 use serde::{Deserialize, Serialize};
 
 /// Which terms are in the step.

@@ -31,12 +31,12 @@
 
 use crate::config::Config;
 use crate::measure::MeasureOptions;
+use crate::measure::status::fit_line;
 use crate::run::{self, RunOptions};
 use crate::sph::neighbours::CellGrid;
 use crate::sph::pairwise::PairProfile;
 use crate::sph::sim::Simulation;
 use crate::sph::vector::Vector;
-use crate::status::fit_line;
 use serde::{Deserialize, Serialize};
 
 mod equilibrium;

@@ -9,40 +9,9 @@
 //! contains the threshold is `undecided`. A retained droplet still oscillates by a
 //! few mm/s in its centre-of-mass velocity, which is why an instantaneous speed is not used.
 
-use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-/// The two outcomes of the thesis, and `Undecided` for a speed whose 95 % interval contains
-/// the threshold (a droplet at the edge of sliding, which a longer run would decide).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    Retent,
-    Moving,
-    Undecided,
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Status::Retent => "retent",
-            Status::Moving => "moving",
-            Status::Undecided => "undecided",
-        })
-    }
-}
-
-/// The classification and the numbers behind it.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct StatusResult {
-    pub status: Status,
-    /// downward speed of the centre of mass over the window (mm/s)
-    pub speed_mm_s: f64,
-    /// its 95 % confidence interval (mm/s)
-    pub speed_ci95_mm_s: [f64; 2],
-    /// the time window of the fit (s)
-    pub window_s: [f64; 2],
-}
+pub use crate::results::status::{Status, StatusResult};
 
 /// A least-squares slope and its 95 % confidence half-width.
 pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
