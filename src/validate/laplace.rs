@@ -120,14 +120,14 @@ pub(super) fn equivalent_radius(dim: usize, n: usize, cfg: &Config) -> f64 {
     }
 }
 
-/// Run a free drop and average its centre pressures over the second half of the run.
+/// Run a free drop and average its centre pressures over the second half of the run after an
+/// agitated start (`sph.nu_start_until_s`; the whole run's second half without one).
 fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<FreeDrop, String> {
     let cfg = free_config(base, mass_mg, t_end);
     let (mut sim, _) = run::setup::<D>(&cfg).map_err(|e| e.to_string())?;
     let n = sim.fluid.len();
     let r_eq = equivalent_radius(D, n, &cfg);
-    let every = (t_end / 40.0).max(cfg.sph.dt);
-    let mut next = 0.5 * t_end;
+    let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
     let (mut pe, mut pm, mut de, mut k) = (0.0, 0.0, 0.0, 0usize);
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
@@ -154,6 +154,16 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         centre_density_error: de / k,
         stable,
     })
+}
+
+/// When a free drop's pressures are sampled: (first sample, interval), 40 samples over the run
+/// after an agitated start that lasts `settle` (s), the second half of them kept.
+fn pressure_samples(t_end: f64, settle: f64, dt: f64) -> (f64, f64) {
+    let settle = settle.min(t_end);
+    (
+        settle + 0.5 * (t_end - settle),
+        ((t_end - settle) / 40.0).max(dt),
+    )
 }
 
 /// (EOS pressure, mechanical pressure, ρ/ρ₀ − 1) averaged over the particles within R/2 of the
@@ -324,4 +334,20 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "what the strengths mean physically",
     ));
     checks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn free_drop_pressures_are_sampled_after_an_agitated_start() {
+        // no agitated start: the second half of the run, 1/40 of it apart
+        assert_eq!(pressure_samples(0.03, 0.0, 1e-6), (0.015, 0.03 / 40.0));
+        // ν_start until 0.05 s, then 0.03 s: from 0.065 s on
+        let (t0, every) = pressure_samples(0.08, 0.05, 1e-6);
+        assert!((t0 - 0.065).abs() < 1e-15 && (every - 0.03 / 40.0).abs() < 1e-15);
+        // an agitated start longer than the run: samples at the end only, one step apart
+        assert_eq!(pressure_samples(0.01, 0.05, 1e-6), (0.01, 1e-6));
+    }
 }

@@ -59,6 +59,8 @@ pub use rounding::*;
 #[derive(Clone, Debug)]
 pub struct Plan {
     pub laplace_masses: Vec<f64>,
+    /// the free drops' time (s) after an agitated start; their pressures are the mean over
+    /// its second half
     pub laplace_t: f64,
     pub rayleigh_mass: f64,
     pub rayleigh_relax: f64,
@@ -120,7 +122,12 @@ pub const WATER_SIGMA: f64 = 0.072;
 pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
-    let lap = laplace(base, &plan.laplace_masses, plan.laplace_t)?;
+    // the free drops run past an agitated start, then the plan's time
+    let lap = laplace(
+        base,
+        &plan.laplace_masses,
+        base.sph.nu_start_until_s + plan.laplace_t,
+    )?;
     let sigma = lap.sigma_mech;
     let mut checks = laplace_checks(&lap, dim);
     // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick
