@@ -103,6 +103,31 @@ impl CalibrateJob {
         self.space.validate()?;
         Ok(fit)
     }
+
+    /// The search starts from the base's parameters, each free one clamped into its bounds: a
+    /// warning for every one that lies outside them (a base made for another kernel or support
+    /// can have strengths far from the default bounds), saying where the search starts instead.
+    pub fn start_warnings(&self) -> Vec<String> {
+        let b = &self.base;
+        let start = [b.surface.s_ff, b.surface.s_fw, b.surface.s_fn, b.fluid.c];
+        let keys = ["surface.s_ff", "surface.s_fw", "surface.s_fn", "fluid.c"];
+        (0..4)
+            .filter(|&k| {
+                let (lo, hi) = (self.space.lo[k], self.space.hi[k]);
+                self.space.fixed[k].is_none() && !(lo <= start[k] && start[k] <= hi)
+            })
+            .map(|k| {
+                let (lo, hi) = (self.space.lo[k], self.space.hi[k]);
+                let name = super::NAMES[k];
+                format!(
+                    "the base's {} = {} lies outside the search bounds of {name}, [{lo}, {hi}]: the search starts at {} (give --bounds {name}=LO:HI around it, or --fix {name}=V)",
+                    keys[k],
+                    start[k],
+                    start[k].clamp(lo, hi)
+                )
+            })
+            .collect()
+    }
 }
 
 /// Run the calibration job in the current thread pool; `progress` is called after every

@@ -392,6 +392,9 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
             out.join("farm.txt").display()
         );
     }
+    for w in job.start_warnings() {
+        eprintln!("warning: {w}");
+    }
     let bar = progress_bar_n(a.budget as u64);
     let mut progress = |p: &calibrate::job::Progress| {
         let (e, best) = (p.evaluation, p.best);

@@ -105,3 +105,47 @@ fn the_job_rejects_what_it_cannot_fit_before_simulating() {
     assert!(job.fitted().unwrap_err().contains("--budget"));
     assert!(!job.out.join("summary.json").exists());
 }
+
+#[test]
+fn a_start_outside_the_search_bounds_is_said_with_its_key() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // the 3D defaults (the thesis's table 4.5) have c = 8 m/s below the 3D bounds of c
+    let mut job = tiny_job("job-bounds");
+    job.base = Config::resolve(Some(3), None, &[]).unwrap();
+    job.space = Space::defaults(3);
+    assert_eq!(
+        job.start_warnings(),
+        vec![
+            "the base's fluid.c = 8 lies outside the search bounds of c, [10, 20]: the search starts at 10 (give --bounds c=LO:HI around it, or --fix c=V)"
+        ]
+    );
+    // the other shipped bases start inside the default bounds of their dimension
+    for (dim, file) in [
+        (2, None),
+        (2, Some("data/thesis-2d.toml")),
+        (3, Some("docs/physics/Q2-sum-lam6-anneal.toml")),
+    ] {
+        job.base = Config::resolve(Some(dim), file.map(|f| root.join(f)).as_deref(), &[]).unwrap();
+        job.space = Space::defaults(dim);
+        assert_eq!(
+            job.start_warnings(),
+            Vec::<String>::new(),
+            "{dim}D {file:?}"
+        );
+    }
+    // a base for a wider support has strengths far below the 2D defaults
+    job.base = Config::resolve(Some(2), None, &["surface.s_ff=0.0295".into()]).unwrap();
+    job.space = Space::defaults(2);
+    let w = job.start_warnings();
+    assert!(
+        w.len() == 1
+            && w[0].starts_with("the base's surface.s_ff = 0.0295 lies outside the search bounds of s_ff, [0.1, 1]: the search starts at 0.1"),
+        "{w:?}"
+    );
+    // bounds around it, or the parameter fixed, silence it
+    job.space.lo[0] = 0.01;
+    assert!(job.start_warnings().is_empty());
+    job.space.lo[0] = 0.1;
+    job.space.fixed[0] = Some(0.0295);
+    assert!(job.start_warnings().is_empty());
+}
