@@ -197,14 +197,7 @@ pub struct CalibrationSummary {
 impl CalibrationSummary {
     /// Read a calibration's `summary.json`.
     pub fn read(path: &std::path::Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
-            format!(
-                "{}: not a calibration summary, or from an older format ({e})",
-                path.display()
-            )
-        })
+        crate::results::read_json(path, "a calibration summary")
     }
 
     /// The JSON text written to `summary.json`.

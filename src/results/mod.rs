@@ -26,6 +26,22 @@ pub fn detail_file(mass_mg: f64) -> String {
     format!("m{mass_mg}.json")
 }
 
+/// Read a JSON record of type `T` (`what` names it in the error: a file that cannot be read,
+/// or is not such a record, or is of an older format).
+pub fn read_json<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    what: &str,
+) -> Result<T, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "{}: not {what}, or from an older format ({e})",
+            path.display()
+        )
+    })
+}
+
 /// One case of one regress run in `reports/history.csv`, as its figure reads it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HistoryPoint {

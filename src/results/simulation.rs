@@ -149,13 +149,6 @@ pub struct SimulationSummary {
 impl SimulationSummary {
     /// Read a simulation's `summary.json`.
     pub fn read(path: &std::path::Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
-            format!(
-                "{}: not a simulation summary, or from an older format ({e})",
-                path.display()
-            )
-        })
+        crate::results::read_json(path, "a simulation summary")
     }
 }
