@@ -108,6 +108,10 @@ impl CalibrateJob {
     /// warning for every one that lies outside them (a base made for another kernel or support
     /// can have strengths far from the default bounds), saying where the search starts instead.
     pub fn start_warnings(&self) -> Vec<String> {
+        if self.space.validate().is_err() {
+            // the job refuses such bounds with their own message
+            return Vec::new();
+        }
         let b = &self.base;
         let start = [b.surface.s_ff, b.surface.s_fw, b.surface.s_fn, b.fluid.c];
         let keys = ["surface.s_ff", "surface.s_fw", "surface.s_fn", "fluid.c"];
@@ -123,7 +127,7 @@ impl CalibrateJob {
                     "the base's {} = {} lies outside the search bounds of {name}, [{lo}, {hi}]: the search starts at {} (give --bounds {name}=LO:HI around it, or --fix {name}=V)",
                     keys[k],
                     start[k],
-                    start[k].clamp(lo, hi)
+                    start[k].max(lo).min(hi)
                 )
             })
             .collect()

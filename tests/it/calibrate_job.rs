@@ -148,4 +148,13 @@ fn a_start_outside_the_search_bounds_is_said_with_its_key() {
     job.space.lo[0] = 0.1;
     job.space.fixed[0] = Some(0.0295);
     assert!(job.start_warnings().is_empty());
+    // empty bounds are the job's error to give, not a panic here
+    job.space.fixed[0] = None;
+    (job.space.lo[0], job.space.hi[0]) = (0.5, 0.1);
+    assert!(job.start_warnings().is_empty());
+    assert!(
+        job.fitted()
+            .unwrap_err()
+            .contains("bounds of s_ff are empty")
+    );
 }
