@@ -103,6 +103,16 @@ impl Plan {
     }
 }
 
+/// The plan's Laplace masses, chosen for the thesis's support h = 2Δx, scaled by (h / 2Δx)^D for
+/// a wider one, so that every free drop keeps its radius in supports (a 5 mg 2D drop at h = 3Δx
+/// is 3.1 h across its radius, and its centre pressure falls 150 Pa below the larger drops'; docs/physics.md,
+/// finding 12). A support of 2Δx or less keeps them.
+pub fn laplace_masses(base: &Config, masses: &[f64]) -> Vec<f64> {
+    let wider = (base.sph.h / base.dx() / 2.0).max(1.0);
+    let scale = wider.powi(base.scene.dim as i32);
+    masses.iter().map(|m| m * scale).collect()
+}
+
 /// Everything a validation measured, with its table.
 #[derive(Clone, Debug, Serialize)]
 pub struct Validation {
@@ -125,7 +135,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     // the free drops run past an agitated start, then the plan's time
     let lap = laplace(
         base,
-        &plan.laplace_masses,
+        &laplace_masses(base, &plan.laplace_masses),
         base.sph.nu_start_until_s + plan.laplace_t,
     )?;
     let sigma = lap.sigma_mech;
@@ -166,6 +176,24 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn laplace_masses_keep_the_radius_in_supports() {
+        let thesis = Config::defaults(2).unwrap();
+        assert_eq!(laplace_masses(&thesis, &[5.0, 10.0]), vec![5.0, 10.0]);
+        let mut wide = thesis.clone();
+        wide.sph.h_over_dx = 3.0;
+        wide.sph.h = 3.0 * thesis.dx();
+        let m = laplace_masses(&wide, &[5.0, 10.0]);
+        assert!(
+            (m[0] - 11.25).abs() < 1e-9 && (m[1] - 22.5).abs() < 1e-9,
+            "{m:?}"
+        );
+        let mut wide3 = Config::defaults(3).unwrap();
+        let dx = wide3.dx();
+        (wide3.sph.h_over_dx, wide3.sph.h) = (3.0, 3.0 * dx);
+        assert!((laplace_masses(&wide3, &[4.0])[0] - 13.5).abs() < 1e-9);
+    }
     use crate::sph::pairwise::ThesisCos;
 
     const THESIS: PairProfile = PairProfile::Thesis(ThesisCos);
