@@ -481,14 +481,7 @@ fn propose(
             let xs: Vec<Vec<f64>> = measured.iter().map(|p| p.unit.clone()).collect();
             let ys: Vec<f64> = measured
                 .iter()
-                .map(|p| {
-                    let o = &p.outcomes[i];
-                    if receding {
-                        o.angles.receding_deg().expect("measured")
-                    } else {
-                        o.angles.advancing_deg().expect("measured")
-                    }
-                })
+                .map(|p| p.outcomes[i].angles.get(receding).expect("measured").deg)
                 .collect();
             if let Some(model) = Model::fit(&xs, &ys) {
                 models.push((m, receding, model));

@@ -112,25 +112,26 @@ impl CalibrateJob {
             // the job refuses such bounds with their own message
             return Vec::new();
         }
-        let b = &self.base;
-        let start = [b.surface.s_ff, b.surface.s_fw, b.surface.s_fn, b.fluid.c];
+        let start = self.start();
         let keys = ["surface.s_ff", "surface.s_fw", "surface.s_fn", "fluid.c"];
         (0..4)
-            .filter(|&k| {
-                let (lo, hi) = (self.space.lo[k], self.space.hi[k]);
-                self.space.fixed[k].is_none() && !(lo <= start[k] && start[k] <= hi)
-            })
-            .map(|k| {
-                let (lo, hi) = (self.space.lo[k], self.space.hi[k]);
+            .filter_map(|k| {
+                let (lo, hi, v) = (self.space.lo[k], self.space.hi[k], start[k]);
+                let outside = self.space.fixed[k].is_none() && !(lo <= v && v <= hi);
                 let name = super::NAMES[k];
-                format!(
-                    "the base's {} = {} lies outside the search bounds of {name}, [{lo}, {hi}]: the search starts at {} (give --bounds {name}=LO:HI around it, or --fix {name}=V)",
+                outside.then(|| format!(
+                    "the base's {} = {v} lies outside the search bounds of {name}, [{lo}, {hi}]: the search starts at {} (give --bounds {name}=LO:HI around it, or --fix {name}=V)",
                     keys[k],
-                    start[k],
-                    start[k].max(lo).min(hi)
-                )
+                    v.max(lo).min(hi)
+                ))
             })
             .collect()
+    }
+
+    /// The search's start point: the base's `[s_ff, s_fw, s_fn, c]`.
+    fn start(&self) -> Params {
+        let b = &self.base;
+        [b.surface.s_ff, b.surface.s_fw, b.surface.s_fn, b.fluid.c]
     }
 }
 
@@ -143,12 +144,7 @@ pub fn run(
     let fit = job.fitted()?;
     let base = &job.base;
     let out = &job.out;
-    let start = [
-        base.surface.s_ff,
-        base.surface.s_fw,
-        base.surface.s_fn,
-        base.fluid.c,
-    ];
+    let start = job.start();
     let settings = Settings {
         method: job.method,
         budget: job.budget,

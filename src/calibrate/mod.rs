@@ -306,7 +306,7 @@ pub fn at_point<S: Simulator + ?Sized>(
 pub fn average_seeds(each: &[SimOutcome]) -> SimOutcome {
     if let Some(f) = each
         .iter()
-        .find(|o| !o.stable || o.angles.receding_deg().is_none())
+        .find(|o| !o.stable || o.angles.receding.is_none())
     {
         return f.clone();
     }
@@ -420,14 +420,7 @@ pub fn simulate_config(cfg: &Config) -> (SimOutcome, Option<Detail>) {
     let mass_mg = cfg.scene.mass_mg;
     match res {
         Ok((detail, s)) => (
-            SimOutcome {
-                mass_mg,
-                stable: s.stable,
-                angles: s.angles,
-                status: s.status_detail.map(|d| d.status),
-                instability: s.instability.map(|i| i.to_string()),
-                wall_time_s: started.elapsed().as_secs_f64(),
-            },
+            SimOutcome::from_summary(s, started.elapsed().as_secs_f64()),
             detail,
         ),
         Err(e) => (

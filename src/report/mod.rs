@@ -74,17 +74,12 @@ pub fn load_results(dir: &Path) -> Result<Results, String> {
         calibration_results(dir, &CalibrationSummary::read(&path)?)
     } else if kind.n_fluid.is_some() {
         let s = SimulationSummary::read(&path)?;
-        let outcome = SimOutcome {
-            mass_mg: s.mass_mg,
-            stable: s.stable,
-            angles: s.angles,
-            status: s.status_detail.map(|d| d.status),
-            instability: s.instability.map(|i| i.to_string()),
-            wall_time_s: s.wall_time_s,
-        };
+        let dim = s.dim;
+        let wall_time_s = s.wall_time_s;
+        let outcome = SimOutcome::from_summary(s, wall_time_s);
         let details = read_detail(&dir.join("detail.json"))?.into_iter().collect();
         Ok(Results {
-            dim: s.dim,
+            dim,
             kind: "simulation",
             fitted: vec![outcome],
             details,

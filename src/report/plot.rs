@@ -204,14 +204,7 @@ impl Figure for AngleVsTime<'_> {
         let pick = |r: bool| -> Vec<(f64, f64)> {
             d.series
                 .iter()
-                .filter_map(|s| {
-                    if r {
-                        s.angles.receding_deg()
-                    } else {
-                        s.angles.advancing_deg()
-                    }
-                    .map(|a| (ms(s.t_s), a))
-                })
+                .filter_map(|s| s.angles.get(r).map(|a| (ms(s.t_s), a.deg)))
                 .collect()
         };
         let (rec, adv) = (pick(true), pick(false));

@@ -1,8 +1,8 @@
 //! What one simulation of one mass gave, as the calibration, the regression and the report
 //! read it.
 
-use crate::results::Readings;
 use crate::results::status::Status;
+use crate::results::{Readings, SimulationSummary};
 use serde::{Deserialize, Serialize};
 
 /// What one simulation of one mass gave.
@@ -20,6 +20,19 @@ pub struct SimOutcome {
 }
 
 impl SimOutcome {
+    /// What a simulation's summary says of it, with the wall time `wall_time_s` of whoever ran
+    /// it (the calibration counts the set-up too).
+    pub fn from_summary(s: SimulationSummary, wall_time_s: f64) -> Self {
+        SimOutcome {
+            mass_mg: s.mass_mg,
+            stable: s.stable,
+            angles: s.angles,
+            status: s.status_detail.map(|d| d.status),
+            instability: s.instability.map(|i| i.to_string()),
+            wall_time_s,
+        }
+    }
+
     /// A run that produced no result (it could not start, or its results could not be read).
     pub fn failed(mass_mg: f64, reason: String, wall_time_s: f64) -> Self {
         SimOutcome {

@@ -128,10 +128,9 @@ impl crate::farm::Work for EquilibriumTask {
         let res = run::simulate_any(c, false).map(|x| x.summary);
         match res {
             Ok(s) if s.stable => {
-                let (a, b) = (s.angles.receding_deg(), s.angles.advancing_deg());
-                let m = match (a, b) {
-                    (Some(a), Some(b)) => ((a + b) / 2.0, (a - b).abs() / 2.0),
-                    _ => (f64::NAN, f64::NAN),
+                let m = match s.angles.both() {
+                    Some((a, b)) => ((a.deg + b.deg) / 2.0, (a.deg - b.deg).abs() / 2.0),
+                    None => (f64::NAN, f64::NAN),
                 };
                 Equilibrium {
                     ratio: r,

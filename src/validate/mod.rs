@@ -176,6 +176,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sph::pairwise::ThesisCos;
 
     #[test]
     fn laplace_masses_keep_the_radius_in_supports() {
@@ -194,7 +195,6 @@ mod tests {
         (wide3.sph.h_over_dx, wide3.sph.h) = (3.0, 3.0 * dx);
         assert!((laplace_masses(&wide3, &[4.0])[0] - 13.5).abs() < 1e-9);
     }
-    use crate::sph::pairwise::ThesisCos;
 
     const THESIS: PairProfile = PairProfile::Thesis(ThesisCos);
 
