@@ -289,11 +289,7 @@ pub fn detail<const D: usize>(res: &RunResult<D>) -> Detail {
         dim: D,
         mass_mg: cfg.scene.mass_mg,
         t_gravity_s: cfg.run.t_gravity,
-        t_window_s: if res.summary.stop_reason == StopReason::Settled {
-            res.sim.time() - cfg.measure.angle_window * cfg.run.t_end
-        } else {
-            (cfg.run.t_end * (1.0 - cfg.measure.angle_window)).min(res.sim.time())
-        },
+        t_window_s: window_start(cfg, res.summary.stop_reason, res.sim.time()),
         t_end_s: res.sim.time(),
         wall_x_m: opts.wall_x,
         series: res
@@ -421,21 +417,14 @@ pub fn simulate<const D: usize>(
     let started = Instant::now();
     let (mut sim, sc) = setup::<D>(cfg)?;
     let (dt_sound, dt_force, mut warnings) = step_limits(cfg, sim.max_acceleration());
-    let t_end = cfg.run.t_end;
     let mut reader = measure::Session::new(measure_options(cfg, 0));
     let rec = step_to_the_end(&mut sim, sc.dx, cfg, opts, &mut reader, observer)?;
     let stable = rec.instability.is_none();
-    let t_window = if rec.stop == StopReason::Settled {
-        // the last angle window before the stop, as the criterion compared it
-        sim.time() - cfg.measure.angle_window * t_end
-    } else {
-        t_end * (1.0 - cfg.measure.angle_window)
-    };
     let window = if stable {
         read_angle_window(
             &mut reader,
             &rec.frames,
-            t_window.min(sim.time()),
+            window_start(cfg, rec.stop, sim.time()),
             cfg.measure.bootstrap,
             &mut warnings,
         )
@@ -508,6 +497,18 @@ pub fn simulate<const D: usize>(
         samples: rec.samples,
         sim,
     })
+}
+
+/// Where the reported angle window starts for a run that stopped at `t` for `stop`: the last
+/// `measure.angle_window`·t_end before t_end (or before t, if it ended earlier); after a
+/// settled stop, the last window before it, as the criterion compared it.
+fn window_start(cfg: &Config, stop: StopReason, t: f64) -> f64 {
+    let w = cfg.measure.angle_window;
+    if stop == StopReason::Settled {
+        t - w * cfg.run.t_end
+    } else {
+        (cfg.run.t_end * (1.0 - w)).min(t)
+    }
 }
 
 /// What the stepping recorded.
