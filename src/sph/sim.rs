@@ -148,6 +148,35 @@ struct PairScratch {
     rho_sum: Vec<f64>,
     /// gᵢⱼ by the pair's slot in the candidate chunk
     g: Vec<f64>,
+    /// the kernel values of the chunk's fluid–fluid and fluid–wall pairs (density pass)
+    w_ff: Vec<f64>,
+    w_fw: Vec<f64>,
+    /// the fluid–wall pairs' inputs in the chunk's list order ([`WallPairs::scalars`]):
+    /// Pᵢ/ρᵢ² + Pⱼ/ρⱼ² (then gᵢⱼ), vᵢ·rᵢⱼ, ρᵢ + ρⱼ, the push factor and the strength of the
+    /// wall particle's wet state
+    fw_coef: Vec<f64>,
+    fw_vr: Vec<f64>,
+    fw_rho_sum: Vec<f64>,
+    fw_push: Vec<f64>,
+    fw_k: Vec<f64>,
+}
+
+/// W(r) of every distance in `rs`, into `buf` (grown to fit): a loop over contiguous inputs
+/// without branches, which the compiler vectorises.
+#[inline(always)]
+fn kernel_values<'a, const D: usize, K: Kernel<D>>(
+    k: K,
+    rs: &[f64],
+    buf: &'a mut Vec<f64>,
+) -> &'a [f64] {
+    grow(buf, rs.len());
+    let out = &mut buf[..rs.len()];
+    super::lanes::wide(|| {
+        for (w, &r) in out.iter_mut().zip(rs) {
+            *w = k.w(r);
+        }
+    });
+    out
 }
 
 impl PairScratch {
@@ -624,30 +653,42 @@ impl<const D: usize> Simulation<D> {
         let eos = self.params.eos;
         let floor = self.params.fluid_pressure_floor;
         let exact = self.params.exact_sums;
+        self.scratch
+            .resize_with(self.ff.chunks.len(), PairScratch::default);
         self.fluid
             .rho
             .par_chunks_mut(CHUNK)
             .zip(self.fluid.p.par_chunks_mut(CHUNK))
             .zip(self.fluid.p_rho2.par_chunks_mut(CHUNK))
             .zip(self.ff.chunks.par_iter())
+            .zip(self.scratch.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (((rho, p), p_rho2), ff))| {
+            .for_each(|(c, ((((rho, p), p_rho2), ff), sc))| {
+                // the kernel values of the chunk's pairs first, a loop the compiler
+                // vectorises, then each particle's sum of them in its list's order
+                let w_ff = kernel_values(k, &ff.r[..ff.len()], &mut sc.w_ff);
+                let w_fw = if wall {
+                    let fw = &fw.chunks[c];
+                    kernel_values(k, &fw.r[..fw.len()], &mut sc.w_fw)
+                } else {
+                    &[][..]
+                };
                 for (kk, rho_i) in rho.iter_mut().enumerate() {
-                    let (_, rs) = ff.of(kk);
+                    let ws = &w_ff[ff.start[kk] as usize..ff.start[kk + 1] as usize];
                     let s = if exact {
                         let mut s = w0;
-                        for &r in rs {
-                            s += k.w(r);
+                        for &w in ws {
+                            s += w;
                         }
                         s
                     } else {
-                        w0 + lane_sum(rs, |r| k.w(r))
+                        w0 + lane_sum(ws, |w| w)
                     };
                     let mut sw = 0.0;
                     if wall {
-                        let (_, rs) = fw.chunks[c].of(kk);
-                        for &r in rs {
-                            sw += k.w(r);
+                        let fw = &fw.chunks[c];
+                        for &w in &w_fw[fw.start[kk] as usize..fw.start[kk + 1] as usize] {
+                            sw += w;
                         }
                     }
                     *rho_i = mf * s + mw * sw;
@@ -677,12 +718,16 @@ impl<const D: usize> Simulation<D> {
             &self.fluid.rho,
             self.params.gravity,
         );
+        // the summation density's pass has the kernel values of these pairs already
+        let reuse = !self.plan.continuity;
         for (c, chunk) in self.fw.chunks.iter().enumerate() {
+            let w_fw: &[f64] = if reuse { &self.scratch[c].w_fw } else { &[] };
             for (kk, (js, rs)) in (0..chunk.particles()).map(|kk| (kk, chunk.of(kk))) {
                 let i = c * CHUNK + kk;
-                for (&j, &r) in js.iter().zip(rs) {
+                let first = chunk.start[kk] as usize;
+                for (e, (&j, &r)) in js.iter().zip(rs).enumerate() {
                     let j = j as usize;
-                    let w = k.w(r);
+                    let w = if reuse { w_fw[first + e] } else { k.w(r) };
                     if self.wall_seen[j] != now {
                         self.wall_seen[j] = now;
                         self.active_wall.push(j as u32);
@@ -846,19 +891,6 @@ impl<const D: usize> Simulation<D> {
             k_ff,
             inv_h,
         };
-        self.scratch
-            .par_iter_mut()
-            .zip(ff.chunks.par_iter())
-            .enumerate()
-            .for_each(|(c, (sc, ff))| {
-                sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
-                crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p));
-                grow(&mut sc.g, cand.chunks[c].j.len());
-                for (&e, &v) in ff.upper().0.iter().zip(&sc.coef) {
-                    sc.g[ff.cand[e as usize] as usize] = v;
-                }
-            });
-        let scratch = &self.scratch;
         let wall = self.plan.wall.then_some(WallPairs {
             kernel: k,
             params: prm,
@@ -867,10 +899,28 @@ impl<const D: usize> Simulation<D> {
             visc,
             inv_h,
         });
+        let fw = &self.fw;
+        self.scratch
+            .par_iter_mut()
+            .zip(ff.chunks.par_iter())
+            .enumerate()
+            .for_each(|(c, (sc, ff))| {
+                sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
+                super::lanes::wide(|| {
+                    crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
+                });
+                grow(&mut sc.g, cand.chunks[c].j.len());
+                for (&e, &v) in ff.upper().0.iter().zip(&sc.coef) {
+                    sc.g[ff.cand[e as usize] as usize] = v;
+                }
+                if let Some(w) = &wall {
+                    w.scalars::<VISC>(sc, c, &fw.chunks[c], pos, vel, rho, p_rho2);
+                }
+            });
+        let scratch = &self.scratch;
         // 1.0 · g is g to the bit, so the full gravity needs no branch of its own
         let gravity = gravity_factor(self.t, prm.t_gravity, prm.gravity_ramp)
             .map(|f| std::array::from_fn(|d| f * prm.gravity[d]));
-        let fw = &self.fw;
         self.fluid
             .acc
             .par_chunks_mut(CHUNK)
@@ -898,8 +948,9 @@ impl<const D: usize> Simulation<D> {
                     }
                     *a = sum;
                     if let Some(w) = &wall {
-                        let (js, rs) = fw.chunks[c].of(kk);
-                        w.add::<VISC>(a, pi, &vel[i], rho[i], p_rho2[i], js, rs);
+                        let fw = &fw.chunks[c];
+                        let (lo, hi) = (fw.start[kk] as usize, fw.start[kk + 1] as usize);
+                        w.add(a, pi, lo..hi, fw, &scratch[c].fw_coef);
                     }
                     if let Some(g) = &gravity {
                         axpy(a, 1.0, g);
@@ -923,46 +974,93 @@ struct WallPairs<'a, const D: usize, K: Kernel<D>> {
 }
 
 impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
-    /// Add to `a` the forces of the wall particles `js` at distances `rs` on a fluid particle
-    /// at `pi` with velocity `vi`, density `rhoi` and Pᵢ/ρᵢ² `pterm_i`.
+    /// gᵢⱼ of every fluid–wall pair of chunk `c` ([`pair_scalar`] with the wall's push
+    /// factor and s_fw or s_fn), into `sc.fw_coef` in the list's order: the pairs' inputs are
+    /// gathered first, then the scalars computed in a loop without branches, which the
+    /// compiler vectorises. The same operations as evaluating each pair inside the
+    /// accumulation, so the same bits.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn add<const VISC: bool>(
+    fn scalars<const VISC: bool>(
+        &self,
+        sc: &mut PairScratch,
+        c: usize,
+        fw: &super::neighbours::PairChunk,
+        pos: &[Vector<D>],
+        vel: &[Vector<D>],
+        rho: &[f64],
+        p_rho2: &[f64],
+    ) {
+        let (prm, wall) = (self.params, self.wall);
+        let n = fw.len();
+        let visc = VISC && !prm.wall_slip;
+        for v in [
+            &mut sc.fw_coef,
+            &mut sc.fw_vr,
+            &mut sc.fw_rho_sum,
+            &mut sc.fw_push,
+            &mut sc.fw_k,
+        ] {
+            grow(v, n);
+        }
+        for kk in 0..fw.particles() {
+            let i = c * CHUNK + kk;
+            for e in fw.start[kk] as usize..fw.start[kk + 1] as usize {
+                let j = fw.j[e] as usize;
+                sc.fw_coef[e] = p_rho2[i] + wall.p_rho2[j];
+                if visc {
+                    sc.fw_vr[e] = dot(&vel[i], &sub(&pos[i], &wall.pos[j]));
+                    sc.fw_rho_sum[e] = rho[i] + wall.rho[j];
+                }
+                let wet = wall.wet[j];
+                sc.fw_push[e] = if wet { prm.push_fw } else { prm.push_fn };
+                sc.fw_k[e] = if wet { prm.k_fw } else { prm.k_fn };
+            }
+        }
+        let (k, v, inv_h) = (self.kernel, self.visc, self.inv_h);
+        let (adhesion, fixed_core, k_ff, m) =
+            (self.adhesion, prm.fw_fixed_core, prm.k_ff, prm.m_wall);
+        let profile = prm.fw_profile;
+        let (r, vr, rho_sum) = (&fw.r[..n], &sc.fw_vr[..], &sc.fw_rho_sum[..]);
+        let (push, kw, coef) = (&sc.fw_push[..n], &sc.fw_k[..n], &mut sc.fw_coef[..n]);
+        super::lanes::wide(|| {
+            crate::with_profile!(profile, p => {
+                for e in 0..n {
+                    let r = r[e];
+                    let mut c = coef[e];
+                    if visc {
+                        c += v.pi_of_sum(vr[e], r * r, rho_sum[e]);
+                    }
+                    let pair = if adhesion {
+                        let f = p.f(r * inv_h);
+                        // [`fw_strength`] as selects
+                        let s = if fixed_core && f < 0.0 { k_ff } else { kw[e] };
+                        s * f
+                    } else {
+                        0.0
+                    };
+                    coef[e] = pair_scalar(m, c, k.dw_dr(r), push[e], pair, r);
+                }
+            })
+        });
+    }
+
+    /// Add to `a`, the acceleration of a fluid particle at `pi`, gᵢⱼ rᵢⱼ of its fluid–wall
+    /// pairs `range` in `fw`, with the scalars `g` of [`Self::scalars`].
+    #[inline(always)]
+    fn add(
         &self,
         a: &mut Vector<D>,
         pi: &Vector<D>,
-        vi: &Vector<D>,
-        rhoi: f64,
-        pterm_i: f64,
-        js: &[u32],
-        rs: &[f64],
+        range: std::ops::Range<usize>,
+        fw: &super::neighbours::PairChunk,
+        g: &[f64],
     ) {
-        let prm = self.params;
-        let (k, visc, wall, inv_h) = (self.kernel, self.visc, self.wall, self.inv_h);
-        for (&j, &r) in js.iter().zip(rs) {
-            let j = j as usize;
-            if r <= 0.0 {
+        for e in range {
+            if fw.r[e] <= 0.0 {
                 continue;
             }
-            let rij = sub(pi, &wall.pos[j]);
-            let rhoj = wall.rho[j];
-            let mut coef = pterm_i + wall.p_rho2[j];
-            if VISC && !prm.wall_slip {
-                coef += visc.pi(dot(vi, &rij), r * r, rhoi, rhoj);
-            }
-            let wet = wall.wet[j];
-            let push = if wet { prm.push_fw } else { prm.push_fn };
-            let pair = if self.adhesion {
-                let f = prm.fw_profile.f(r * inv_h);
-                fw_strength(prm, wet, f) * f
-            } else {
-                0.0
-            };
-            axpy(
-                a,
-                pair_scalar(prm.m_wall, coef, k.dw_dr(r), push, pair, r),
-                &rij,
-            );
+            axpy(a, g[e], &sub(pi, &self.wall.pos[fw.j[e] as usize]));
         }
     }
 }

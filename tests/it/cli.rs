@@ -601,3 +601,42 @@ fn a_simulation_that_panics_is_named_and_the_same_command_resumes_from_the_store
     calibrate_expecting(&args, 5, 1);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The pair loops compiled for AVX2 ([`dropcal::sph::lanes`]) and for the SSE2 baseline give
+/// the same particles to the bit: 3D at the thesis's numerics (quintic, cosine profile,
+/// artificial viscosity) and 2D on the wider-support base (Wendland, repulsive cores, fixed
+/// wall core, laminar viscosity).
+#[test]
+fn the_wide_and_the_baseline_pair_loops_give_the_same_bits() {
+    for (name, dim, config, t_end) in [
+        ("3d", "3", "data/hand-3d.toml", "0.002"),
+        (
+            "2d",
+            "2",
+            "docs/physics/W3-core-pack-anneal-2d.toml",
+            "0.01",
+        ),
+    ] {
+        let config = format!("{}/{config}", env!("CARGO_MANIFEST_DIR"));
+        let run = |no_avx2: bool| {
+            let out = tmp(&format!("lanes-{name}-{no_avx2}"));
+            let _ = std::fs::remove_dir_all(&out);
+            let mut cmd = Command::new(env!("CARGO_BIN_EXE_dropcal"));
+            cmd.args([
+                "simulate", "--dim", dim, "--mass", "10", "--config", &config,
+            ])
+            .args(["--set", &format!("run.t_end={t_end}"), "--threads", "1"])
+            .arg("--out")
+            .arg(&out);
+            if no_avx2 {
+                cmd.env("DROPCAL_NO_AVX2", "1");
+            }
+            let status = cmd.output().unwrap();
+            assert!(status.status.success(), "{name}: {status:?}");
+            let particles = std::fs::read(out.join("particles_final.csv")).unwrap();
+            let _ = std::fs::remove_dir_all(&out);
+            particles
+        };
+        assert!(run(false) == run(true), "{name}: the two widths differ");
+    }
+}
