@@ -185,6 +185,10 @@ pub struct PairChunk {
     /// In a symmetric candidate list after [`PairList::link_mates`]: where the reverse pair
     /// (j, i) of each pair sits in particle j's chunk.
     pub(crate) mate: Vec<u32>,
+    /// In a symmetric candidate list after [`PairList::link_mates`]: for every pair, where
+    /// the one evaluation of the pair {i, j} sits in a list-wide array with one entry per
+    /// candidate ([`PairList::offsets`]): its own slot if j > i, its mate's if j < i.
+    pub(crate) upper_slot: Vec<u32>,
     /// In a list filtered from a symmetric one: the pairs with j > i (indices into `j`, `r`,
     /// `cand`), and the chunk-local index of their i; the first `n_up` are valid.
     pub(crate) up: Vec<u32>,
@@ -365,6 +369,32 @@ impl PairList {
                 self.chunks[ci].mate[e] = m as u32;
             }
         }
+        let offsets = self.offsets();
+        for (c, chunk) in self.chunks.iter_mut().enumerate() {
+            chunk.upper_slot.clear();
+            for k in 0..chunk.particles() {
+                let i = (c * CHUNK + k) as u32;
+                for e in chunk.start[k] as usize..chunk.start[k + 1] as usize {
+                    let j = chunk.j[e];
+                    chunk.upper_slot.push(if j > i {
+                        (offsets[c] + e) as u32
+                    } else {
+                        (offsets[j as usize / CHUNK] + chunk.mate[e] as usize) as u32
+                    });
+                }
+            }
+        }
+    }
+
+    /// Where each chunk's pairs start in a list-wide array of all pairs (chunk by chunk), and
+    /// the array's length last.
+    pub fn offsets(&self) -> Vec<usize> {
+        let mut off = Vec::with_capacity(self.chunks.len() + 1);
+        off.push(0);
+        for ch in &self.chunks {
+            off.push(off.last().unwrap() + ch.j.len());
+        }
+        off
     }
 
     /// Number of stored pairs.
@@ -435,13 +465,15 @@ mod tests {
     }
 
     #[test]
-    fn mates_point_at_the_reverse_pair_and_filtering_keeps_both_directions() {
+    fn mates_and_upper_slots_point_at_the_reverse_pair_and_filtering_keeps_both_directions() {
         let pts = lcg_points::<3>(600, 3);
         let (h, skin) = (0.12, 0.02);
         let grid = CellGrid::build(&pts, h + skin);
         let mut cand = PairList::default();
         cand.rebuild(&pts, &grid, h + skin, true);
         cand.link_mates(&grid);
+        let offsets = cand.offsets();
+        assert_eq!(offsets[cand.chunks.len()], cand.len());
         let mut list = PairList::default();
         list.filter_from(&cand, &pts, &pts, h);
         for i in 0..pts.len() {
@@ -452,6 +484,17 @@ mod tests {
                 let other = &cand.chunks[j as usize / CHUNK];
                 assert_eq!(other.j[m] as usize, i, "mate of ({i}, {j})");
                 assert_eq!(other.mate[m] as usize, a + e, "mate of the mate");
+                // both directions name one list-wide slot: the pair's held by min(i, j)
+                let (lo, hi) = (i.min(j as usize), i.max(j as usize));
+                let slot = chunk.upper_slot[a + e] as usize;
+                let owner = offsets.partition_point(|&o| o <= slot) - 1;
+                assert_eq!(owner, lo / CHUNK, "slot of ({i}, {j})");
+                let local = slot - offsets[owner];
+                let held = &cand.chunks[owner];
+                assert_eq!(held.j[local] as usize, hi);
+                let k = lo % CHUNK;
+                assert!((held.start[k] as usize..held.start[k + 1] as usize).contains(&local));
+                assert_eq!(other.upper_slot[m] as usize, slot);
             }
             // each kept pair names its candidate, and the reverse pair is kept too
             let kept = &list.chunks[i / CHUNK];

@@ -146,8 +146,6 @@ struct PairScratch {
     /// vᵢⱼ·rᵢⱼ and ρᵢ + ρⱼ (viscosity only)
     vr: Vec<f64>,
     rho_sum: Vec<f64>,
-    /// gᵢⱼ by the pair's slot in the candidate chunk
-    g: Vec<f64>,
     /// the kernel values of the chunk's fluid–fluid and fluid–wall pairs (density pass)
     w_ff: Vec<f64>,
     w_fw: Vec<f64>,
@@ -271,6 +269,9 @@ pub struct Simulation<const D: usize> {
     pos_at_build: Vec<Vector<D>>,
     rebuilds: u64,
     scratch: Vec<PairScratch>,
+    /// gᵢⱼ of the fluid–fluid pairs (j > i) by their slot in the candidate list, all chunks
+    /// in one array ([`super::neighbours::PairChunk::upper_slot`])
+    g: Vec<f64>,
     /// wall particles within h of a fluid particle this step, in order of first appearance
     active_wall: Vec<u32>,
     /// the wall-density pass in which each wall particle was last found active
@@ -335,6 +336,7 @@ impl<const D: usize> Simulation<D> {
             pos_at_build: Vec::new(),
             rebuilds: 0,
             scratch: Vec::new(),
+            g: Vec::new(),
             active_wall: Vec::new(),
             wall_seen: Vec::new(),
             wall_weight: Vec::new(),
@@ -900,24 +902,34 @@ impl<const D: usize> Simulation<D> {
             inv_h,
         });
         let fw = &self.fw;
+        // each chunk writes its own part of the list-wide g
+        let offsets = cand.offsets();
+        grow(&mut self.g, offsets[offsets.len() - 1]);
+        let mut parts = Vec::with_capacity(cand.chunks.len());
+        let mut rest = &mut self.g[..];
+        for w in offsets.windows(2) {
+            let (part, tail) = rest.split_at_mut(w[1] - w[0]);
+            parts.push(part);
+            rest = tail;
+        }
         self.scratch
             .par_iter_mut()
             .zip(ff.chunks.par_iter())
+            .zip(parts.into_par_iter())
             .enumerate()
-            .for_each(|(c, (sc, ff))| {
+            .for_each(|(c, ((sc, ff), g))| {
                 sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
                 super::lanes::wide(|| {
                     crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                 });
-                grow(&mut sc.g, cand.chunks[c].j.len());
                 for (&e, &v) in ff.upper().0.iter().zip(&sc.coef) {
-                    sc.g[ff.cand[e as usize] as usize] = v;
+                    g[ff.cand[e as usize] as usize] = v;
                 }
                 if let Some(w) = &wall {
                     w.scalars::<VISC>(sc, c, &fw.chunks[c], pos, vel, rho, p_rho2);
                 }
             });
-        let scratch = &self.scratch;
+        let (scratch, g_all) = (&self.scratch, &self.g);
         // 1.0 · g is g to the bit, so the full gravity needs no branch of its own
         let gravity = gravity_factor(self.t, prm.t_gravity, prm.gravity_ramp)
             .map(|f| std::array::from_fn(|d| f * prm.gravity[d]));
@@ -927,7 +939,7 @@ impl<const D: usize> Simulation<D> {
             .zip(ff.chunks.par_iter())
             .enumerate()
             .for_each(|(c, (acc, ff))| {
-                let (own, mates) = (&scratch[c].g, &cand.chunks[c].mate);
+                let upper = &cand.chunks[c].upper_slot;
                 for (kk, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + kk;
                     let pi = &pos[i];
@@ -938,12 +950,7 @@ impl<const D: usize> Simulation<D> {
                             continue;
                         }
                         let j = ff.j[e] as usize;
-                        let ce = ff.cand[e] as usize;
-                        let g = if j > i {
-                            own[ce]
-                        } else {
-                            scratch[j / CHUNK].g[mates[ce] as usize]
-                        };
+                        let g = g_all[upper[ff.cand[e] as usize] as usize];
                         axpy(&mut sum, g, &sub(pi, &pos[j]));
                     }
                     *a = sum;
