@@ -604,8 +604,8 @@ fn a_simulation_that_panics_is_named_and_the_same_command_resumes_from_the_store
 
 /// The pair loops compiled for AVX2 ([`dropcal::sph::lanes`]) and for the SSE2 baseline give
 /// the same particles to the bit: 3D at the thesis's numerics (quintic, cosine profile,
-/// artificial viscosity) and 2D on the wider-support base (Wendland, repulsive cores, fixed
-/// wall core, laminar viscosity).
+/// artificial viscosity), 2D on the wider-support base (Wendland, repulsive cores, fixed
+/// wall core, laminar viscosity) and 2D with the continuity density and δ-SPH.
 #[test]
 fn the_wide_and_the_baseline_pair_loops_give_the_same_bits() {
     for (name, dim, config, t_end) in [
@@ -616,6 +616,7 @@ fn the_wide_and_the_baseline_pair_loops_give_the_same_bits() {
             "docs/physics/W3-core-pack-anneal-2d.toml",
             "0.01",
         ),
+        ("2dc", "2", "docs/physics/W3-con-core-2d.toml", "0.005"),
     ] {
         let config = format!("{}/{config}", env!("CARGO_MANIFEST_DIR"));
         let run = |no_avx2: bool| {
