@@ -182,11 +182,9 @@ impl PairScratch {
         &mut self,
         c: usize,
         ff: &super::neighbours::PairChunk,
-        pos: &[Vector<D>],
-        vel: &[Vector<D>],
-        rho: &[f64],
-        p_rho2: &[f64],
+        fluid: &Fluid<D>,
     ) {
+        let (pos, vel, rho, p_rho2) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p_rho2);
         // the buffers only grow: refilling them each step would cost a memset per pass
         let (up, up_k) = ff.upper();
         let n = up.len();
@@ -877,12 +875,7 @@ impl<const D: usize> Simulation<D> {
         let inv_h = 1.0 / k.h();
         let visc = prm.visc_at(self.t);
         let (m, k_ff, profile) = (prm.m_fluid, prm.k_ff, prm.ff_profile);
-        let (pos, vel, rho, p_rho2) = (
-            &self.fluid.pos,
-            &self.fluid.vel,
-            &self.fluid.rho,
-            &self.fluid.p_rho2,
-        );
+        let pos = &self.fluid.pos;
         let (ff, cand) = (&self.ff, &self.ff_cand);
         self.scratch
             .resize_with(ff.chunks.len(), PairScratch::default);
@@ -901,7 +894,7 @@ impl<const D: usize> Simulation<D> {
             visc,
             inv_h,
         });
-        let fw = &self.fw;
+        let (fw, fluid) = (&self.fw, &self.fluid);
         // each chunk writes its own part of the list-wide g
         let offsets = cand.offsets();
         grow(&mut self.g, offsets[offsets.len() - 1]);
@@ -918,7 +911,7 @@ impl<const D: usize> Simulation<D> {
             .zip(parts.into_par_iter())
             .enumerate()
             .for_each(|(c, ((sc, ff), g))| {
-                sc.gather::<D, VISC>(c, ff, pos, vel, rho, p_rho2);
+                sc.gather::<D, VISC>(c, ff, fluid);
                 super::lanes::wide(|| {
                     crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                 });
@@ -926,7 +919,7 @@ impl<const D: usize> Simulation<D> {
                     g[ff.cand[e as usize] as usize] = v;
                 }
                 if let Some(w) = &wall {
-                    w.scalars::<VISC>(sc, c, &fw.chunks[c], pos, vel, rho, p_rho2);
+                    w.scalars::<VISC>(sc, c, &fw.chunks[c], fluid);
                 }
             });
         let (scratch, g_all) = (&self.scratch, &self.g);
@@ -986,18 +979,15 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
     /// gathered first, then the scalars computed in a loop without branches, which the
     /// compiler vectorises. The same operations as evaluating each pair inside the
     /// accumulation, so the same bits.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scalars<const VISC: bool>(
         &self,
         sc: &mut PairScratch,
         c: usize,
         fw: &super::neighbours::PairChunk,
-        pos: &[Vector<D>],
-        vel: &[Vector<D>],
-        rho: &[f64],
-        p_rho2: &[f64],
+        fluid: &Fluid<D>,
     ) {
+        let (pos, vel, rho, p_rho2) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p_rho2);
         let (prm, wall) = (self.params, self.wall);
         let n = fw.len();
         let visc = VISC && !prm.wall_slip;
