@@ -342,9 +342,12 @@ impl PairList {
     /// cursor per particle pairs them up in a single pass, without searching.
     pub fn link_mates<const D: usize>(&mut self, grid: &CellGrid<D>) {
         let mut cursor: Vec<u32> = Vec::with_capacity(grid.order.len());
+        let offsets = self.offsets();
         for chunk in &mut self.chunks {
             chunk.mate.clear();
             chunk.mate.resize(chunk.j.len(), u32::MAX);
+            chunk.upper_slot.clear();
+            chunk.upper_slot.resize(chunk.j.len(), u32::MAX);
             cursor.extend_from_slice(&chunk.start[..chunk.start.len() - 1]);
         }
         for &i in &grid.order {
@@ -365,23 +368,12 @@ impl PairList {
                 }
                 debug_assert_eq!(other.j[m], i, "a symmetric list holds both directions");
                 other.mate[m] = e as u32;
+                // the pair's one evaluation is held by i < j, at its own slot
+                let slot = (offsets[ci] + e) as u32;
+                other.upper_slot[m] = slot;
                 cursor[j as usize] = m as u32 + 1;
                 self.chunks[ci].mate[e] = m as u32;
-            }
-        }
-        let offsets = self.offsets();
-        for (c, chunk) in self.chunks.iter_mut().enumerate() {
-            chunk.upper_slot.clear();
-            for k in 0..chunk.particles() {
-                let i = (c * CHUNK + k) as u32;
-                for e in chunk.start[k] as usize..chunk.start[k + 1] as usize {
-                    let j = chunk.j[e];
-                    chunk.upper_slot.push(if j > i {
-                        (offsets[c] + e) as u32
-                    } else {
-                        (offsets[j as usize / CHUNK] + chunk.mate[e] as usize) as u32
-                    });
-                }
+                self.chunks[ci].upper_slot[e] = slot;
             }
         }
     }
