@@ -113,6 +113,8 @@ impl CalibrateJob {
             return Vec::new();
         }
         let start = self.start();
+        // where the search really starts: the start point through the unit cube it searches
+        let actual = self.space.to_physical(&self.space.to_unit(&start), &start);
         let keys = ["surface.s_ff", "surface.s_fw", "surface.s_fn", "fluid.c"];
         (0..4)
             .filter_map(|k| {
@@ -122,7 +124,7 @@ impl CalibrateJob {
                 outside.then(|| format!(
                     "the base's {} = {v} lies outside the search bounds of {name}, [{lo}, {hi}]: the search starts at {} (give --bounds {name}=LO:HI around it, or --fix {name}=V)",
                     keys[k],
-                    v.max(lo).min(hi)
+                    actual[k]
                 ))
             })
             .collect()
