@@ -134,8 +134,9 @@ pub enum StepEvent {
     ReachedWallEnd,
 }
 
-/// One chunk's share of the fluid–fluid force pass: the inputs of its pairs (i, j > i)
-/// gathered contiguous, their scalars, and the scalars by candidate slot for the mates.
+/// One chunk's scratch for the pair passes: the inputs of its fluid–fluid pairs (i, j > i)
+/// gathered contiguous and their scalars, the kernel values of the density pass, and the
+/// fluid–wall pairs' inputs and scalars.
 #[derive(Clone, Debug, Default)]
 struct PairScratch {
     /// pairs gathered (the buffers may be longer)
