@@ -1,4 +1,7 @@
-//! The equilibrium angle on a uniformly wetted wall without gravity against Young's relation.
+//! The equilibrium angle on a uniformly wetted wall without gravity against Young's relation,
+//! at one drop size or several: a drop only a few supports across carries a size correction,
+//! and Young's relation is the limit of large drops (modified Young's relation,
+//! [`size_limits`]).
 
 use super::*;
 
@@ -6,6 +9,13 @@ use super::*;
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Equilibrium {
     pub ratio: f64,
+    /// the drop's mass (mg)
+    #[serde(default = "ten_mg")]
+    pub mass_mg: f64,
+    /// the contact radius (m) of a spherical cap (3D) or circular segment (2D) of the drop's
+    /// volume at `measured_deg` ([`cap_contact_radius`]); NaN without an angle
+    #[serde(default = "nan")]
+    pub contact_radius_m: f64,
     pub predicted_deg: f64,
     /// the mean of both contact angles over the last quarter, and its spread
     pub measured_deg: f64,
@@ -19,6 +29,31 @@ pub struct Equilibrium {
     pub from_above_deg: Option<f64>,
     #[serde(default)]
     pub from_below_deg: Option<f64>,
+}
+
+fn ten_mg() -> f64 {
+    10.0
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// The contact radius a (m) of a spherical cap (3D) of volume `size` (m³), or of a circular
+/// segment (2D) of area `size` per unit depth (m²), with contact angle θ: a = R sin θ where
+/// V = πR³(2 − 3 cos θ + cos³ θ)/3, A = R²(θ − sin θ cos θ). NaN for θ outside (0°, 180°).
+pub fn cap_contact_radius(dim: usize, size: f64, theta_deg: f64) -> f64 {
+    let t = theta_deg.to_radians();
+    if !(t > 0.0 && t < std::f64::consts::PI) {
+        return f64::NAN;
+    }
+    let (s, c) = t.sin_cos();
+    let r = if dim == 3 {
+        (3.0 * size / (std::f64::consts::PI * (2.0 - 3.0 * c + c * c * c))).cbrt()
+    } else {
+        (size / (t - s * c)).sqrt()
+    };
+    r * s
 }
 
 /// How far above and below Young's angle a cap start begins (degrees), kept within the
@@ -50,33 +85,46 @@ pub fn young_angle_deg(cfg: &Config) -> f64 {
 /// A block start gives one run per ratio; a cap start two, begun [`BRACKET_DEG`] above and
 /// below Young's angle.
 pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> Vec<Equilibrium> {
+    equilibrium_sizes(base, &[mass_mg], ratios, t_end)
+}
+
+/// [`equilibrium`] for every mass of `masses` (mg), all runs in one ensemble; the rows by
+/// mass, then by ratio.
+pub fn equilibrium_sizes(
+    base: &Config,
+    masses: &[f64],
+    ratios: &[f64],
+    t_end: f64,
+) -> Vec<Equilibrium> {
     let k = if base.scene.dim == 3 { 4 } else { 3 };
     let moments = profile_moment(ff_profile(base), k) / profile_moment(fw_profile(base), k);
     let bracket = base.scene.start == crate::config::StartShape::Cap;
     let mut tasks: Vec<EquilibriumTask> = Vec::new();
-    for &r in ratios {
-        let mut c = base.clone();
-        c.scene.mass_mg = mass_mg;
-        c.fluid.g = 0.0;
-        // with one profile for both the moments cancel exactly: s_fw = r·s_ff
-        let s = if ff_profile(base) == fw_profile(base) {
-            r * c.surface.s_ff
-        } else {
-            r * c.surface.s_ff * moments
-        };
-        c.surface.s_fw = s;
-        c.surface.s_fn = s;
-        c.run.t_end = t_end;
-        c.measure.angle_window = 0.25;
-        if bracket {
-            let young = young_angle_deg(&c);
-            for side in [1.0, -1.0] {
-                let mut c = c.clone();
-                c.scene.cap_angle_deg = (young + side * BRACKET_DEG).clamp(20.0, 160.0);
+    for &mass in masses {
+        for &r in ratios {
+            let mut c = base.clone();
+            c.scene.mass_mg = mass;
+            c.fluid.g = 0.0;
+            // with one profile for both the moments cancel exactly: s_fw = r·s_ff
+            let s = if ff_profile(base) == fw_profile(base) {
+                r * c.surface.s_ff
+            } else {
+                r * c.surface.s_ff * moments
+            };
+            c.surface.s_fw = s;
+            c.surface.s_fn = s;
+            c.run.t_end = t_end;
+            c.measure.angle_window = 0.25;
+            if bracket {
+                let young = young_angle_deg(&c);
+                for side in [1.0, -1.0] {
+                    let mut c = c.clone();
+                    c.scene.cap_angle_deg = (young + side * BRACKET_DEG).clamp(20.0, 160.0);
+                    tasks.push(EquilibriumTask { cfg: c, ratio: r });
+                }
+            } else {
                 tasks.push(EquilibriumTask { cfg: c, ratio: r });
             }
-        } else {
-            tasks.push(EquilibriumTask { cfg: c, ratio: r });
         }
     }
     let runs = crate::farm::map(&tasks, |_, _| {});
@@ -84,23 +132,123 @@ pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> V
         return runs;
     }
     runs.chunks(2)
-        .map(|pair| {
+        .zip(tasks.chunks(2))
+        .map(|(pair, task)| {
             let (above, below) = (&pair[0], &pair[1]);
             let stable = above.stable && below.stable;
             let (a, b) = (above.measured_deg, below.measured_deg);
+            let measured_deg = if stable {
+                mean_cosine_angle_deg(a, b)
+            } else {
+                f64::NAN
+            };
             Equilibrium {
                 ratio: above.ratio,
+                mass_mg: above.mass_mg,
+                contact_radius_m: task[0].contact_radius_m(measured_deg),
                 predicted_deg: above.predicted_deg,
-                measured_deg: if stable {
-                    mean_cosine_angle_deg(a, b)
-                } else {
-                    f64::NAN
-                },
+                measured_deg,
                 spread_deg: if stable { 0.5 * (a - b) } else { f64::NAN },
                 stable,
                 from_above_deg: above.stable.then_some(a),
                 from_below_deg: below.stable.then_some(b),
             }
+        })
+        .collect()
+}
+
+/// The large-drop limit of one ratio's equilibrium angles: the modified Young relation
+/// cos θ(a) = cos θ∞ − λ/a (λ = τ/σ, τ a line tension; Boruvka & Neumann 1977) fitted by least
+/// squares to the drops' cosines against their inverse contact radii.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SizeLimit {
+    pub ratio: f64,
+    pub predicted_deg: f64,
+    /// θ∞ = arccos of the fit's intercept (NaN when it leaves [−1, 1])
+    pub limit_deg: f64,
+    /// λ (m): positive when small drops stand steeper than large ones
+    pub lambda_m: f64,
+    /// the masses (mg) whose drops entered the fit
+    pub masses_mg: Vec<f64>,
+    /// the largest gap between a drop's angle and the fitted line's (degrees)
+    pub max_residual_deg: f64,
+}
+
+/// One [`SizeLimit`] per ratio of `eq` (in the order the ratios first appear) that has two or
+/// more drop sizes with a finite angle.
+pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
+    let mut ratios: Vec<f64> = Vec::new();
+    for e in eq {
+        if !ratios.contains(&e.ratio) {
+            ratios.push(e.ratio);
+        }
+    }
+    ratios
+        .into_iter()
+        .filter_map(|r| {
+            let rows: Vec<&Equilibrium> = eq
+                .iter()
+                .filter(|e| {
+                    e.ratio == r && e.measured_deg.is_finite() && e.contact_radius_m.is_finite()
+                })
+                .collect();
+            let x: Vec<f64> = rows.iter().map(|e| 1.0 / e.contact_radius_m).collect();
+            let y: Vec<f64> = rows
+                .iter()
+                .map(|e| e.measured_deg.to_radians().cos())
+                .collect();
+            let (c0, slope, _) = fit_line(&x, &y)?;
+            let on_line = |xi: f64| (c0 + slope * xi).clamp(-1.0, 1.0).acos().to_degrees();
+            let max_residual_deg = rows
+                .iter()
+                .zip(&x)
+                .map(|(e, &xi)| (e.measured_deg - on_line(xi)).abs())
+                .fold(0.0, f64::max);
+            Some(SizeLimit {
+                ratio: r,
+                predicted_deg: rows[0].predicted_deg,
+                limit_deg: if (-1.0..=1.0).contains(&c0) {
+                    c0.acos().to_degrees()
+                } else {
+                    f64::NAN
+                },
+                lambda_m: -slope,
+                masses_mg: rows.iter().map(|e| e.mass_mg).collect(),
+                max_residual_deg,
+            })
+        })
+        .collect()
+}
+
+/// The size-limit rows: each ratio's θ∞ within 5° of Young's.
+pub fn size_limit_checks(limits: &[SizeLimit]) -> Vec<Check> {
+    limits
+        .iter()
+        .map(|l| {
+            let masses: Vec<String> = l.masses_mg.iter().map(|m| format!("{m}")).collect();
+            let mut c = Check::ratio(
+                format!(
+                    "large-drop equilibrium angle θ∞, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff",
+                    l.ratio
+                ),
+                l.limit_deg,
+                l.predicted_deg,
+                "°",
+                (0.0, 0.0),
+                format!(
+                    "cos θ = cos θ∞ − λ/a fitted over the {} mg drops (a the contact radius): \
+                     λ = {:.3} mm, largest residual {:.1}°",
+                    masses.join(", "),
+                    l.lambda_m * 1e3,
+                    l.max_residual_deg
+                ),
+            );
+            c.verdict = Verdict::judge(
+                l.limit_deg
+                    .is_finite()
+                    .then(|| (l.limit_deg - l.predicted_deg).abs() <= 5.0),
+            );
+            c
         })
         .collect()
 }
@@ -111,6 +259,18 @@ pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> V
 pub struct EquilibriumTask {
     pub cfg: Config,
     pub ratio: f64,
+}
+
+impl EquilibriumTask {
+    /// The contact radius (m) of this run's drop at the angle `theta_deg`.
+    fn contact_radius_m(&self, theta_deg: f64) -> f64 {
+        let c = &self.cfg;
+        cap_contact_radius(
+            c.scene.dim,
+            c.scene.mass_mg * 1e-6 / c.fluid.rho0,
+            theta_deg,
+        )
+    }
 }
 
 impl crate::farm::Work for EquilibriumTask {
@@ -134,6 +294,8 @@ impl crate::farm::Work for EquilibriumTask {
                 };
                 Equilibrium {
                     ratio: r,
+                    mass_mg: c.scene.mass_mg,
+                    contact_radius_m: self.contact_radius_m(m.0),
                     predicted_deg: predicted,
                     measured_deg: m.0,
                     spread_deg: m.1,
@@ -144,6 +306,8 @@ impl crate::farm::Work for EquilibriumTask {
             }
             _ => Equilibrium {
                 ratio: r,
+                mass_mg: c.scene.mass_mg,
+                contact_radius_m: f64::NAN,
                 predicted_deg: predicted,
                 measured_deg: f64::NAN,
                 spread_deg: f64::NAN,
@@ -155,16 +319,16 @@ impl crate::farm::Work for EquilibriumTask {
     }
 }
 
-/// The equilibrium check's rows: each ratio's angle within 5° of Young's (bracketed: and the
+/// The equilibrium check's rows: each drop's angle within 5° of Young's (bracketed: and the
 /// hysteresis window θ_A − θ_R at most [`BRACKET_DEG`], half the starts' span), and (with two
-/// or more ratios) the angle falling with the ratio.
+/// or more ratios) the angle falling with the ratio, among the drops of the first row's mass.
 pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
     let mut checks = Vec::new();
     for e in eq {
         let mut c = Check::ratio(
             format!(
-                "equilibrium angle, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff, no gravity",
-                e.ratio
+                "equilibrium angle, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff, no gravity, {} mg",
+                e.ratio, e.mass_mg
             ),
             e.measured_deg,
             e.predicted_deg,
@@ -202,6 +366,12 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
         );
         checks.push(c);
     }
+    let first_mass: Vec<Equilibrium> = eq
+        .iter()
+        .filter(|e| Some(e.mass_mg) == eq.first().map(|f| f.mass_mg))
+        .cloned()
+        .collect();
+    let eq = &first_mass[..];
     if eq.len() >= 2 {
         // more adhesion, a smaller angle: the angles fall with the ratio, each step by at least
         // a third of Young's (an angle that ignores adhesion fails)
@@ -214,8 +384,8 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
         let last = eq.last().expect("two or more");
         let mut c = Check::ratio(
             format!(
-                "equilibrium angle falls with adhesion, ratios {}–{}",
-                first.ratio, last.ratio
+                "equilibrium angle falls with adhesion, ratios {}–{}, {} mg",
+                first.ratio, last.ratio, first.mass_mg
             ),
             first.measured_deg - last.measured_deg,
             first.predicted_deg - last.predicted_deg,
@@ -245,12 +415,76 @@ mod tests {
         assert!((mean_cosine_angle_deg(48.4, 74.8) - 62.42).abs() < 0.01);
     }
 
+    /// A hemisphere's (semicircle's) contact radius is its radius; a cap of 60° holds
+    /// πR³(2 − 3/2 + 1/8)/3 = 5πR³/24 on a contact radius R sin 60°.
+    #[test]
+    fn the_cap_contact_radius_inverts_the_cap_volume() {
+        let r: f64 = 1.7e-3;
+        let pi = std::f64::consts::PI;
+        let hemi = cap_contact_radius(3, 2.0 * pi * r.powi(3) / 3.0, 90.0);
+        assert!((hemi / r - 1.0).abs() < 1e-12, "{hemi}");
+        let semi = cap_contact_radius(2, 0.5 * pi * r * r, 90.0);
+        assert!((semi / r - 1.0).abs() < 1e-12, "{semi}");
+        let a60 = cap_contact_radius(3, 5.0 * pi * r.powi(3) / 24.0, 60.0);
+        assert!((a60 / (r * 60f64.to_radians().sin()) - 1.0).abs() < 1e-12);
+        // 2D segment of 60°: A = R²(π/3 − sin 60° cos 60°)
+        let seg = r * r * (pi / 3.0 - 60f64.to_radians().sin() * 0.5);
+        assert!(
+            (cap_contact_radius(2, seg, 60.0) / (r * 60f64.to_radians().sin()) - 1.0).abs() < 1e-12
+        );
+        assert!(cap_contact_radius(3, 1e-9, 180.0).is_nan());
+    }
+
+    /// Drops that obey cos θ = cos θ∞ − λ/a give back θ∞ and λ with no residual; a limit 8°
+    /// from Young's fails its row while every finite drop is reported on its own row.
+    #[test]
+    fn the_size_limit_recovers_the_modified_young_relation() {
+        let (limit, lambda) = (114.0f64, 2.0e-4);
+        let rows: Vec<Equilibrium> = [(10.0, 1.1e-3), (30.0, 1.7e-3), (90.0, 2.6e-3)]
+            .iter()
+            .map(|&(m, a)| {
+                let th = (limit.to_radians().cos() - lambda / a).acos().to_degrees();
+                Equilibrium {
+                    ratio: 0.3,
+                    mass_mg: m,
+                    contact_radius_m: a,
+                    predicted_deg: 113.6,
+                    measured_deg: th,
+                    spread_deg: 0.0,
+                    stable: true,
+                    from_above_deg: None,
+                    from_below_deg: None,
+                }
+            })
+            .collect();
+        let l = size_limits(&rows);
+        assert_eq!(l.len(), 1);
+        assert!((l[0].limit_deg - limit).abs() < 1e-9, "{l:?}");
+        assert!((l[0].lambda_m - lambda).abs() < 1e-12, "{l:?}");
+        assert!(l[0].max_residual_deg < 1e-9);
+        assert_eq!(l[0].masses_mg, vec![10.0, 30.0, 90.0]);
+        assert_eq!(size_limit_checks(&l)[0].verdict, Verdict::Pass);
+        let mut off = l[0].clone();
+        off.limit_deg = 121.6;
+        assert_eq!(size_limit_checks(&[off])[0].verdict, Verdict::Warn);
+        // one size has no limit; the falls check takes the first mass's drops only
+        assert!(size_limits(&rows[..1]).is_empty());
+        let checks = equilibrium_checks(&rows);
+        assert_eq!(
+            checks.len(),
+            3,
+            "one row per drop, no falls row for one ratio"
+        );
+    }
+
     /// A bracketed drop passes within 5° of Young's with a window of at most half the starts'
     /// span; one that hardly left its starts fails even though their midpoint is Young's.
     #[test]
     fn a_pinned_bracket_fails_however_near_its_midpoint_is() {
         let row = |above: f64, below: f64| Equilibrium {
             ratio: 0.5,
+            mass_mg: 10.0,
+            contact_radius_m: f64::NAN,
             predicted_deg: 90.0,
             measured_deg: mean_cosine_angle_deg(above, below),
             spread_deg: 0.5 * (above - below),

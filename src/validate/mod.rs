@@ -24,6 +24,8 @@
 //! - **Equilibrium angle** ([`equilibrium`]): a drop on a uniformly wetted wall (s_fn = s_fw)
 //!   without gravity settles at the angle of Young's law with mean-field tensions,
 //!   cos θ = 2 n_w s_fw / (n_f s_ff) − 1 (the wall lattice has the fluid's spacing: n_w = n_f).
+//!   Young's law is the large-drop limit; drops of several sizes give it through the modified
+//!   relation cos θ(a) = cos θ∞ − λ/a ([`size_limits`]), and both are judged.
 //! - **Retention and density** ([`retention`]): a droplet held on the wall under gravity obeys
 //!   ρgA = σ(cos θR − cos θA) per unit depth in 2D and Furmidge's m g = k σ w (cos θR − cos θA)
 //!   in 3D (w the contact width; published k ≈ 1–1.6); its interior density should be within 1 %
@@ -66,6 +68,9 @@ pub struct Plan {
     pub rayleigh_relax: f64,
     pub rayleigh_obs: f64,
     pub equilibrium_ratios: Vec<f64>,
+    /// the equilibrium drops' masses (mg): with more than one, each ratio's large-drop limit
+    /// is fitted and judged too ([`size_limits`])
+    pub equilibrium_masses: Vec<f64>,
     pub equilibrium_t: f64,
     pub retention_mass: f64,
     /// 2D: how long the square block may take to round (s)
@@ -83,6 +88,7 @@ impl Plan {
                 rayleigh_relax: 0.01,
                 rayleigh_obs: 0.02,
                 equilibrium_ratios: vec![0.3, 0.7],
+                equilibrium_masses: vec![10.0],
                 equilibrium_t: 0.02,
                 retention_mass: 10.0,
                 rounding_t: 0.05,
@@ -95,6 +101,7 @@ impl Plan {
                 rayleigh_relax: 0.02,
                 rayleigh_obs: 0.03,
                 equilibrium_ratios: vec![0.3, 0.5, 0.7],
+                equilibrium_masses: vec![10.0, 20.0, 30.0],
                 equilibrium_t: 0.08,
                 retention_mass: 10.0,
                 rounding_t: 0.05,
@@ -121,6 +128,8 @@ pub struct Validation {
     pub laplace: Laplace,
     pub rayleigh: Option<Rayleigh>,
     pub equilibrium: Vec<Equilibrium>,
+    /// each ratio's large-drop limit (with several equilibrium masses)
+    pub size_limits: Vec<SizeLimit>,
     pub retention: Option<Retention>,
 }
 
@@ -152,8 +161,15 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     if let Some(r) = &ray {
         checks.push(rayleigh_check(r, sigma, rho0, dim));
     }
-    let eq = equilibrium(base, 10.0, &plan.equilibrium_ratios, plan.equilibrium_t);
+    let eq = equilibrium_sizes(
+        base,
+        &plan.equilibrium_masses,
+        &plan.equilibrium_ratios,
+        plan.equilibrium_t,
+    );
     checks.extend(equilibrium_checks(&eq));
+    let limits = size_limits(&eq);
+    checks.extend(size_limit_checks(&limits));
     if dim == 2
         && let Ok(r) = block_rounding(base, plan.rounding_t)
     {
@@ -169,6 +185,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         laplace: lap,
         rayleigh: ray,
         equilibrium: eq,
+        size_limits: limits,
         retention: ret,
     })
 }

@@ -119,6 +119,43 @@ fn an_agitated_start_closes_the_hysteresis_window() {
     assert!(agitated < 7.0, "agitated start: window {agitated}°");
 }
 
+/// Drops of two sizes give a large-drop limit: the 2D base of `docs/physics/W3-core-pack-anneal-2d.toml`
+/// at s_fw = s_fn = 0.3 s_ff, 10 and 30 mg (0.05 s runs, bracketed). A 2D drop's contact
+/// "line" is two points without curvature, so its angle should not depend on its size
+/// (docs/physics.md, finding 13): the limit lies near both drops' angles, and λ is small
+/// against the drops' contact radii.
+#[test]
+fn two_drop_sizes_give_the_large_drop_limit() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/physics/W3-core-pack-anneal-2d.toml"
+    );
+    let cfg = Config::resolve(Some(2), Some(std::path::Path::new(file)), &[]).unwrap();
+    let e = validate::equilibrium_sizes(&cfg, &[10.0, 30.0], &[0.3], 0.05);
+    eprintln!("{e:#?}");
+    assert_eq!(e.len(), 2);
+    assert!(
+        e.iter().all(|x| x.stable && x.measured_deg.is_finite()),
+        "{e:?}"
+    );
+    assert_eq!((e[0].mass_mg, e[1].mass_mg), (10.0, 30.0));
+    // a segment of three times the area on a contact radius √3 times as wide, at a similar angle
+    let widen = e[1].contact_radius_m / e[0].contact_radius_m;
+    assert!((widen / 3f64.sqrt() - 1.0).abs() < 0.05, "{widen}");
+    let l = validate::size_limits(&e);
+    eprintln!("{l:#?}");
+    assert_eq!(l.len(), 1);
+    assert_eq!(l[0].masses_mg, vec![10.0, 30.0]);
+    assert!(l[0].max_residual_deg < 1e-6, "two points lie on their line");
+    for x in &e {
+        assert!((l[0].limit_deg - x.measured_deg).abs() < 4.0, "{l:?} {e:?}");
+    }
+    // measured: 113.7° and 113.5°, limit 113.1° (Young 113.6°), λ = 0.0006 mm; the 3D
+    // drops' λ at this ratio is 0.2 mm
+    assert!((l[0].limit_deg - 113.1).abs() < 3.0, "{l:?}");
+    assert!(l[0].lambda_m.abs() < 1e-4, "{l:?}");
+}
+
 #[test]
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
