@@ -13,7 +13,8 @@ pub struct Equilibrium {
     #[serde(default = "ten_mg")]
     pub mass_mg: f64,
     /// the contact radius (m) of a spherical cap (3D) or circular segment (2D) of the drop's
-    /// volume at `measured_deg` ([`cap_contact_radius`]); NaN without an angle
+    /// particles' volume (area in 2D) at `measured_deg` ([`cap_contact_radius`]); NaN without
+    /// an angle
     #[serde(default = "nan")]
     pub contact_radius_m: f64,
     pub predicted_deg: f64,
@@ -262,14 +263,13 @@ pub struct EquilibriumTask {
 }
 
 impl EquilibriumTask {
-    /// The contact radius (m) of this run's drop at the angle `theta_deg`.
+    /// The contact radius (m) of this run's drop at the angle `theta_deg`: its particles'
+    /// volume (area per unit depth in 2D), n·m/ρ₀, as a cap.
     fn contact_radius_m(&self, theta_deg: f64) -> f64 {
         let c = &self.cfg;
-        cap_contact_radius(
-            c.scene.dim,
-            c.scene.mass_mg * 1e-6 / c.fluid.rho0,
-            theta_deg,
-        )
+        let m = c.scene.particle_mass_kg;
+        let n = crate::scene::particle_count(c.scene.dim, c.scene.mass_mg, m);
+        cap_contact_radius(c.scene.dim, n as f64 * m / c.fluid.rho0, theta_deg)
     }
 }
 

@@ -139,9 +139,10 @@ fn two_drop_sizes_give_the_large_drop_limit() {
         "{e:?}"
     );
     assert_eq!((e[0].mass_mg, e[1].mass_mg), (10.0, 30.0));
-    // a segment of three times the area on a contact radius √3 times as wide, at a similar angle
+    // the thesis's 2D cross-section grows as the mass to the ⅔ (930 against 440 particles), so
+    // at a similar angle the contact radius grows as its square root, 3^⅓
     let widen = e[1].contact_radius_m / e[0].contact_radius_m;
-    assert!((widen / 3f64.sqrt() - 1.0).abs() < 0.05, "{widen}");
+    assert!((widen / 3f64.cbrt() - 1.0).abs() < 0.02, "{widen}");
     let l = validate::size_limits(&e);
     eprintln!("{l:#?}");
     assert_eq!(l.len(), 1);
@@ -150,9 +151,9 @@ fn two_drop_sizes_give_the_large_drop_limit() {
     for x in &e {
         assert!((l[0].limit_deg - x.measured_deg).abs() < 4.0, "{l:?} {e:?}");
     }
-    // measured: 113.7° and 113.5°, limit 113.1° (Young 113.6°), λ = 0.0006 mm; the 3D
+    // measured: 113.7° and 113.5°, limit 112.9° (Young 113.6°), λ = 0.017 mm; the 3D
     // drops' λ at this ratio is 0.2 mm
-    assert!((l[0].limit_deg - 113.1).abs() < 3.0, "{l:?}");
+    assert!((l[0].limit_deg - 112.9).abs() < 3.0, "{l:?}");
     assert!(l[0].lambda_m.abs() < 1e-4, "{l:?}");
 }
 
