@@ -214,6 +214,11 @@ pub struct WallConfig {
     /// the fluid's motion along it only through the pressure and pair forces (false: the
     /// viscous no-slip coupling, the thesis's)
     pub slip: bool,
+    /// lateral displacement of each wall particle, uniform in ±jitter·Δx along the wall's
+    /// face (its layers keep their depth): an amorphous face without the square lattice's
+    /// hollows, which a layered liquid registers with (docs/physics.md, finding 13; 0: the
+    /// thesis's lattice). Drawn from its own stream of `scene.seed`.
+    pub jitter: f64,
 }
 
 /// The run.
@@ -408,6 +413,7 @@ impl Config {
                 mass_ratio: 1.0,
                 scaled_push: false,
                 slip: false,
+                jitter: 0.0,
             },
             run: RunConfig {
                 t_end,
@@ -586,6 +592,7 @@ impl Config {
                 )));
             }
             in_range("wall.mass_ratio", w.mass_ratio, 0.5, 2.0)?;
+            in_range("wall.jitter", w.jitter, 0.0, 0.5)?;
             non_negative("wall.below_m", w.below_m)?;
             non_negative("wall.above_m", w.above_m)?;
             non_negative("wall.lateral_margin_m", w.lateral_margin_m)?;
@@ -864,6 +871,10 @@ mod tests {
             e.contains("wall.mass_ratio") && e.contains("[0.5, 2]"),
             "{e}"
         );
+        let e = Config::resolve(Some(3), None, &["wall.jitter=0.6".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wall.jitter") && e.contains("[0, 0.5]"), "{e}");
         let e = Config::resolve(Some(3), None, &["run.relax_s=0.005".into()])
             .unwrap_err()
             .to_string();

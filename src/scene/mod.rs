@@ -293,6 +293,9 @@ fn wall_points<const D: usize>(
         (0, 0)
     };
     let at = |d: usize, k: i64| origin[d] + k as f64 * dx;
+    // a stream of its own, so the fluid's jitter is the same with and without it
+    let mut rng = crate::rng::SplitMix64::new(cfg.scene.seed ^ 0x7761_6c6c);
+    let jitter = w.jitter * dx;
     let mut wall = Vec::new();
     for kz in z_lo..=z_hi {
         for ky in y_lo..=y_hi {
@@ -303,6 +306,11 @@ fn wall_points<const D: usize>(
                     p[1] = at(1, ky);
                 }
                 p[up] = at(up, kz);
+                if jitter > 0.0 {
+                    for x in &mut p[1..] {
+                        *x += jitter * (2.0 * rng.uniform() - 1.0);
+                    }
+                }
                 wall.push(p);
             }
         }
@@ -579,6 +587,36 @@ mod tests {
         let (wlo, whi) = crate::sph::vector::bounds(&sc.wall);
         assert!((lo[up] - cfg.wall.below_m - wlo[up]).abs() < dx);
         assert!((hi[up] + cfg.wall.above_m - whi[up]).abs() < dx);
+    }
+
+    /// A jittered wall keeps its count and its layers' depths, moves its particles along the
+    /// face by at most jitter·Δx (and the first layer's by more than a tenth of that on
+    /// average: an amorphous face), and leaves the fluid where it was.
+    fn jittered_wall<const D: usize>() {
+        let mut cfg = Config::defaults(D).unwrap();
+        let lattice = build::<D>(&cfg).unwrap();
+        cfg.wall.jitter = 0.3;
+        let j = build::<D>(&cfg).unwrap();
+        assert_eq!(j.fluid, lattice.fluid);
+        assert_eq!(j.wall.len(), lattice.wall.len());
+        let dx = lattice.dx;
+        let mut moved = 0.0;
+        for (a, b) in j.wall.iter().zip(&lattice.wall) {
+            assert_eq!(a[0], b[0], "a layer keeps its depth");
+            for d in 1..D {
+                assert!((a[d] - b[d]).abs() <= 0.3 * dx * (1.0 + 1e-12));
+                moved += (a[d] - b[d]).abs();
+            }
+        }
+        let mean = moved / (j.wall.len() * (D - 1)) as f64;
+        // uniform in ±0.3Δx: mean |offset| 0.15Δx
+        assert!((mean / (0.15 * dx) - 1.0).abs() < 0.05, "{mean}");
+    }
+
+    #[test]
+    fn a_jittered_wall_is_an_amorphous_face_at_the_lattice_depths() {
+        jittered_wall::<3>();
+        jittered_wall::<2>();
     }
 
     #[test]
