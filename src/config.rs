@@ -219,6 +219,14 @@ pub struct WallConfig {
     /// hollows, which a layered liquid registers with (docs/physics.md, finding 13; 0: the
     /// thesis's lattice). Drawn from its own stream of `scene.seed`.
     pub jitter: f64,
+    /// D (m²/s²) of Monaghan's repulsive boundary force on the wall's face
+    /// ([`crate::sph::wall::boundary_acceleration`]; 0: none, the thesis's)
+    pub boundary_d: f64,
+    /// its range r₀ over Δx
+    pub boundary_r0_dx: f64,
+    /// a factor on the wall particles' pressure push (1: the thesis's; 0: none, the fluid
+    /// kept out by the pair force's core and the boundary force alone)
+    pub push_factor: f64,
 }
 
 /// The run.
@@ -414,6 +422,9 @@ impl Config {
                 scaled_push: false,
                 slip: false,
                 jitter: 0.0,
+                boundary_d: 0.0,
+                boundary_r0_dx: 0.5,
+                push_factor: 1.0,
             },
             run: RunConfig {
                 t_end,
@@ -593,6 +604,9 @@ impl Config {
             }
             in_range("wall.mass_ratio", w.mass_ratio, 0.5, 2.0)?;
             in_range("wall.jitter", w.jitter, 0.0, 0.5)?;
+            non_negative("wall.boundary_d", w.boundary_d)?;
+            in_range("wall.boundary_r0_dx", w.boundary_r0_dx, 0.05, 2.0)?;
+            in_range("wall.push_factor", w.push_factor, 0.0, 2.0)?;
             non_negative("wall.below_m", w.below_m)?;
             non_negative("wall.above_m", w.above_m)?;
             non_negative("wall.lateral_margin_m", w.lateral_margin_m)?;
@@ -875,6 +889,16 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("wall.jitter") && e.contains("[0, 0.5]"), "{e}");
+        for (set, key) in [
+            ("wall.boundary_d=-1", "wall.boundary_d"),
+            ("wall.boundary_r0_dx=0", "wall.boundary_r0_dx"),
+            ("wall.push_factor=3", "wall.push_factor"),
+        ] {
+            let e = Config::resolve(Some(3), None, &[set.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key), "{set}: {e}");
+        }
         let e = Config::resolve(Some(3), None, &["run.relax_s=0.005".into()])
             .unwrap_err()
             .to_string();

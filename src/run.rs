@@ -181,8 +181,10 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         wet_radius: cfg.wall.wet_radius_dx * sc.dx,
         wall_pressure_floor: cfg.wall.clamp_negative_pressure,
         wall_pressure: cfg.wall.pressure,
-        push_fw: push(cfg.surface.s_fw),
-        push_fn: push(cfg.surface.s_fn),
+        push_fw: cfg.wall.push_factor * push(cfg.surface.s_fw),
+        push_fn: cfg.wall.push_factor * push(cfg.surface.s_fn),
+        boundary: (cfg.wall.enabled && cfg.wall.boundary_d > 0.0)
+            .then_some((cfg.wall.boundary_r0_dx * sc.dx, cfg.wall.boundary_d)),
         wall_slip: cfg.wall.slip,
         fw_fixed_core: cfg.surface.fw_fixed_core,
         fluid_pressure_floor: cfg.sph.clamp_negative_pressure,
@@ -830,6 +832,14 @@ mod tests {
             p.push_fn < 1e-2,
             "the thesis's dry wall is nearly without adhesion"
         );
+        // a push factor multiplies both; the boundary force is off unless D > 0
+        cfg.wall.push_factor = 0.5;
+        let q = params::<3>(&cfg, &sc);
+        assert_eq!((q.push_fw, q.push_fn), (0.5 * p.push_fw, 0.5 * p.push_fn));
+        assert_eq!(q.boundary, None);
+        cfg.wall.boundary_d = 0.1;
+        let q = params::<3>(&cfg, &sc);
+        assert_eq!(q.boundary, Some((0.5 * sc.dx, 0.1)));
     }
 
     /// Samples every ms to t_end = 0.15 s (gravity at 0.05 s): the centre of mass slides at

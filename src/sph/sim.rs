@@ -64,6 +64,8 @@ pub struct Params<const D: usize> {
     /// thesis's; s_fw/s_ff and s_fn/s_ff with `wall.scaled_push`)
     pub push_fw: f64,
     pub push_fn: f64,
+    /// Monaghan's boundary force on the wall's face x = 0: (r₀, D) (`wall.boundary_*`)
+    pub boundary: Option<(f64, f64)>,
     /// a free-slip wall: no viscous fluid–wall term (`wall.slip`)
     pub wall_slip: bool,
     /// the fluid–wall profile's repulsive part at k_ff (`surface.fw_fixed_core`)
@@ -924,6 +926,7 @@ impl<const D: usize> Simulation<D> {
                 }
             });
         let (scratch, g_all) = (&self.scratch, &self.g);
+        let boundary = if self.plan.wall { prm.boundary } else { None };
         // 1.0 · g is g to the bit, so the full gravity needs no branch of its own
         let gravity = gravity_factor(self.t, prm.t_gravity, prm.gravity_ramp)
             .map(|f| std::array::from_fn(|d| f * prm.gravity[d]));
@@ -952,6 +955,9 @@ impl<const D: usize> Simulation<D> {
                         let fw = &fw.chunks[c];
                         let (lo, hi) = (fw.start[kk] as usize, fw.start[kk + 1] as usize);
                         w.add(a, pi, lo..hi, fw, &scratch[c].fw_coef);
+                    }
+                    if let Some((r0, d)) = boundary {
+                        a[0] += super::wall::boundary_acceleration(pi[0], r0, d);
                     }
                     if let Some(g) = &gravity {
                         axpy(a, 1.0, g);

@@ -21,6 +21,21 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Monaghan's (1994) repulsive boundary force per unit mass on a fluid particle at distance r
+/// from the wall's face, along its normal: f(r) = D[(r₀/r)¹² − (r₀/r)⁴]/r for r < r₀, zero
+/// beyond (`wall.boundary_d` = D in m²/s², `wall.boundary_r0_dx` = r₀/Δx). A hard wall that
+/// does not depend on the wall particles' pressure, so the fluid is kept out without the
+/// push that does not scale with the wettability (docs/physics.md, finding 13). A particle
+/// at or behind the face feels the force of r = r₀/100.
+pub fn boundary_acceleration(r: f64, r0: f64, d: f64) -> f64 {
+    if r >= r0 {
+        return 0.0;
+    }
+    let q = r0 / r.max(0.01 * r0);
+    let q4 = q * q * q * q;
+    d * (q4 * q4 * q4 - q4) / r.max(0.01 * r0)
+}
+
 /// How a wall particle's pressure is found (`wall.pressure`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -61,6 +76,27 @@ pub fn wets_by_distance(r: f64, radius: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Zero at and beyond r₀, repulsive and growing towards the face, the formula at r₀/2:
+    /// D(2¹² − 2⁴)/(r₀/2).
+    #[test]
+    fn the_boundary_force_repels_inside_its_range_only() {
+        let (r0, d) = (1e-4, 2.0);
+        assert_eq!(boundary_acceleration(r0, r0, d), 0.0);
+        assert_eq!(boundary_acceleration(2.0 * r0, r0, d), 0.0);
+        let half = boundary_acceleration(0.5 * r0, r0, d);
+        assert!((half / (d * (4096.0 - 16.0) / (0.5 * r0)) - 1.0).abs() < 1e-12);
+        let (a, b) = (
+            boundary_acceleration(0.9 * r0, r0, d),
+            boundary_acceleration(0.8 * r0, r0, d),
+        );
+        assert!(0.0 < a && a < b && b < half);
+        assert!(boundary_acceleration(-r0, r0, d).is_finite());
+        assert_eq!(
+            boundary_acceleration(-r0, r0, d),
+            boundary_acceleration(0.0, r0, d)
+        );
+    }
 
     #[test]
     fn the_extrapolated_pressure_is_the_fluids_weighted_mean() {

@@ -340,6 +340,9 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
                      Young's the drop stops at {a:.1}° (advancing), below at {b:.1}° \
                      (receding); θ = arccos of their cosines' mean"
                 ),
+                _ if !e.stable => {
+                    "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; unstable: a run blew up".into()
+                }
                 _ => format!(
                     "Young: cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1; the two contact angles differ by ±{:.1}°",
                     e.spread_deg
