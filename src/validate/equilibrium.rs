@@ -32,6 +32,17 @@ pub struct Equilibrium {
     pub from_below_deg: Option<f64>,
 }
 
+impl Equilibrium {
+    /// A bracketed drop that moved less than half-way from both starts is pinned: the
+    /// midpoint of symmetric starts about Young's angle would then say nothing.
+    pub fn pinned(&self) -> bool {
+        match (self.from_above_deg, self.from_below_deg) {
+            (Some(a), Some(b)) => a - b > BRACKET_DEG,
+            _ => false,
+        }
+    }
+}
+
 fn ten_mg() -> f64 {
     10.0
 }
@@ -176,7 +187,7 @@ pub struct SizeLimit {
 }
 
 /// One [`SizeLimit`] per ratio of `eq` (in the order the ratios first appear) that has two or
-/// more drop sizes with a finite angle.
+/// more drop sizes with a finite angle, pinned drops ([`Equilibrium::pinned`]) left out.
 pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
     let mut ratios: Vec<f64> = Vec::new();
     for e in eq {
@@ -190,7 +201,10 @@ pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
             let rows: Vec<&Equilibrium> = eq
                 .iter()
                 .filter(|e| {
-                    e.ratio == r && e.measured_deg.is_finite() && e.contact_radius_m.is_finite()
+                    e.ratio == r
+                        && e.measured_deg.is_finite()
+                        && e.contact_radius_m.is_finite()
+                        && !e.pinned()
                 })
                 .collect();
             let x: Vec<f64> = rows.iter().map(|e| 1.0 / e.contact_radius_m).collect();
@@ -349,12 +363,7 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
                 ),
             },
         );
-        // a bracketed drop that moved less than half-way from both starts is pinned: the
-        // midpoint of symmetric starts about Young's angle would then say nothing
-        let moved = match (e.from_above_deg, e.from_below_deg) {
-            (Some(a), Some(b)) => a - b <= BRACKET_DEG,
-            _ => true,
-        };
+        let moved = !e.pinned();
         if !moved {
             c.note.push_str(&format!(
                 "; pinned: the window θ_A − θ_R = {:.1}° is more than half the starts' {:.0}°",
@@ -470,8 +479,12 @@ mod tests {
         let mut off = l[0].clone();
         off.limit_deg = 121.6;
         assert_eq!(size_limit_checks(&[off])[0].verdict, Verdict::Warn);
-        // one size has no limit; the falls check takes the first mass's drops only
+        // one size has no limit; a pinned drop is left out of the fit
         assert!(size_limits(&rows[..1]).is_empty());
+        let mut stuck = rows.clone();
+        (stuck[2].from_above_deg, stuck[2].from_below_deg) = (Some(140.0), Some(100.0));
+        assert!(stuck[2].pinned() && !stuck[1].pinned());
+        assert_eq!(size_limits(&stuck)[0].masses_mg, vec![10.0, 30.0]);
         let checks = equilibrium_checks(&rows);
         assert_eq!(
             checks.len(),
