@@ -590,8 +590,8 @@ mod tests {
     }
 
     /// A jittered wall keeps its count and its layers' depths, moves its particles along the
-    /// face by at most jitter·Δx (and the first layer's by more than a tenth of that on
-    /// average: an amorphous face), and leaves the fluid where it was.
+    /// face by at most jitter·Δx and by half that on average (uniform offsets: every particle
+    /// moved, an amorphous face), and leaves the fluid where it was.
     fn jittered_wall<const D: usize>() {
         let mut cfg = Config::defaults(D).unwrap();
         let lattice = build::<D>(&cfg).unwrap();
