@@ -182,9 +182,6 @@ pub struct PairChunk {
     pub(crate) r: Vec<f64>,
     /// In a list filtered from candidates: where each pair sits in its candidate chunk.
     pub(crate) cand: Vec<u32>,
-    /// In a symmetric candidate list after [`PairList::link_mates`]: where the reverse pair
-    /// (j, i) of each pair sits in particle j's chunk.
-    pub(crate) mate: Vec<u32>,
     /// In a symmetric candidate list after [`PairList::link_mates`]: for every pair, where
     /// the one evaluation of the pair {i, j} sits in a list-wide array with one entry per
     /// candidate ([`PairList::offsets`]): its own slot if j > i, its mate's if j < i.
@@ -262,7 +259,7 @@ impl PairList {
                 chunk.start.clear();
                 chunk.j.clear();
                 chunk.r.clear();
-                chunk.mate.clear();
+                chunk.upper_slot.clear();
                 chunk.start.push(0);
                 for (k, p) in qs.iter().enumerate() {
                     let i = (c * CHUNK + k) as u32;
@@ -298,7 +295,7 @@ impl PairList {
                 // Every candidate is written and the end advanced only when it is kept: about
                 // a quarter of the candidates lie outside h, a branch on that would be
                 // mispredicted as often.
-                let symmetric = !cc.mate.is_empty();
+                let symmetric = !cc.upper_slot.is_empty();
                 let len = cc.j.len();
                 out.start.clear();
                 out.start.push(0);
@@ -333,8 +330,9 @@ impl PairList {
     }
 
     /// For a list of a point set against itself (built against `grid` with `exclude_self`),
-    /// record for every pair (i, j) where (j, i) is stored, so a pass can evaluate a symmetric
-    /// pair term once and hand it to both particles (Newton's third law).
+    /// find for every pair (i, j) where (j, i) is stored and give both the list-wide slot of the
+    /// one with i < j ([`PairChunk::upper_slot`]), so a pass can evaluate a symmetric pair term
+    /// once and hand it to both particles (Newton's third law).
     ///
     /// A stencil visits the grid's slots in ascending order, so each particle's list is sorted
     /// by its neighbours' slots. Visiting the particles i in slot order, the pairs (i, j > i)
@@ -344,8 +342,6 @@ impl PairList {
         let mut cursor: Vec<u32> = Vec::with_capacity(grid.order.len());
         let offsets = self.offsets();
         for chunk in &mut self.chunks {
-            chunk.mate.clear();
-            chunk.mate.resize(chunk.j.len(), u32::MAX);
             chunk.upper_slot.clear();
             chunk.upper_slot.resize(chunk.j.len(), u32::MAX);
             cursor.extend_from_slice(&chunk.start[..chunk.start.len() - 1]);
@@ -367,12 +363,10 @@ impl PairList {
                     m += 1;
                 }
                 debug_assert_eq!(other.j[m], i, "a symmetric list holds both directions");
-                other.mate[m] = e as u32;
                 // the pair's one evaluation is held by i < j, at its own slot
                 let slot = (offsets[ci] + e) as u32;
                 other.upper_slot[m] = slot;
                 cursor[j as usize] = m as u32 + 1;
-                self.chunks[ci].mate[e] = m as u32;
                 self.chunks[ci].upper_slot[e] = slot;
             }
         }
@@ -472,10 +466,13 @@ mod tests {
             let chunk = &cand.chunks[i / CHUNK];
             let a = chunk.start[i % CHUNK] as usize;
             for (e, &j) in chunk.of(i % CHUNK).0.iter().enumerate() {
-                let m = chunk.mate[a + e] as usize;
+                // the reverse pair (j, i): exactly once in j's list
                 let other = &cand.chunks[j as usize / CHUNK];
-                assert_eq!(other.j[m] as usize, i, "mate of ({i}, {j})");
-                assert_eq!(other.mate[m] as usize, a + e, "mate of the mate");
+                let kj = j as usize % CHUNK;
+                let of_j = other.start[kj] as usize..other.start[kj + 1] as usize;
+                let back: Vec<usize> = of_j.filter(|&m| other.j[m] as usize == i).collect();
+                assert_eq!(back.len(), 1, "mate of ({i}, {j})");
+                let m = back[0];
                 // both directions name one list-wide slot: the pair's held by min(i, j)
                 let (lo, hi) = (i.min(j as usize), i.max(j as usize));
                 let slot = chunk.upper_slot[a + e] as usize;
