@@ -62,6 +62,7 @@ impl<const D: usize> CellGrid<D> {
         } else {
             bounds(points)
         };
+        let cell = cell * coarsening(&lo, &hi, cell, points.len());
         self.inv_cell = 1.0 / cell;
         let mut n_cells = 1usize;
         for d in 0..D {
@@ -170,6 +171,36 @@ impl<const D: usize> CellGrid<D> {
             }
         });
     }
+}
+
+/// At most this many cells per point (and [`MIN_CELL_BUDGET`] in all) before a grid coarsens.
+const CELLS_PER_POINT: f64 = 64.0;
+const MIN_CELL_BUDGET: f64 = 65536.0;
+
+/// The integer factor k ≥ 1 on the cell size that keeps a grid over the box [lo, hi] within
+/// its cell budget. A dense set (a droplet, a wall) has fewer cells than points and gets k = 1;
+/// a set with a particle flung far away (a run that blew up) would need a cell array of
+/// petabytes at the requested size. A coarser cell still holds every neighbour within the
+/// requested radius in the 3^D stencil, so queries stay exact and only get slower.
+fn coarsening<const D: usize>(lo: &[f64; D], hi: &[f64; D], cell: f64, n: usize) -> f64 {
+    let budget = (CELLS_PER_POINT * n as f64).max(MIN_CELL_BUDGET);
+    let cells = |k: f64| -> f64 {
+        (0..D)
+            .map(|d| {
+                let ext = (hi[d] - lo[d]) / (k * cell);
+                if ext.is_finite() {
+                    ext.floor() + 3.0
+                } else {
+                    3.0
+                }
+            })
+            .product()
+    };
+    let mut k = 1.0;
+    while cells(k) > budget {
+        k *= 2.0;
+    }
+    k
 }
 
 /// Neighbour lists of a contiguous block of [`CHUNK`] query particles, in CSR form.
@@ -421,6 +452,31 @@ mod tests {
                 })
             })
             .collect()
+    }
+
+    /// A particle flung a kilometre away would ask for ~10^22 cells at the requested size: the
+    /// grid coarsens instead and its queries still find exactly the points within the radius.
+    #[test]
+    fn a_far_outlier_coarsens_the_grid_and_keeps_queries_exact() {
+        let mut pts = lcg_points::<3>(300, 3);
+        pts.push([1000.0, -500.0, 2000.0]);
+        let h = 1e-4;
+        let grid = CellGrid::build(&pts, h);
+        assert!(grid.cell_start.len() as f64 <= MIN_CELL_BUDGET + 1.0);
+        let h = 0.07;
+        let grid = CellGrid::build(&pts, h);
+        for (i, p) in pts.iter().enumerate() {
+            let mut got = Vec::new();
+            grid.for_each_within(p, h, |j, _| got.push(j));
+            got.sort();
+            let brute: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&j| norm2(&sub(p, &pts[j as usize])) < h * h)
+                .collect();
+            assert_eq!(got, brute, "point {i}");
+        }
+        // a dense set keeps the requested cell
+        let dense = CellGrid::build(&pts[..300], h);
+        assert_eq!(dense.inv_cell, 1.0 / h);
     }
 
     fn check_against_brute_force<const D: usize>() {
