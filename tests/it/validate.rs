@@ -3,11 +3,17 @@
 use dropcal::config::Config;
 use dropcal::validate;
 
+/// A committed configuration file of the repository (path relative to its root) in `dim`
+/// dimensions, with `--set` overrides.
+fn committed(dim: usize, file: &str, sets: &[String]) -> Config {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+    Config::resolve(Some(dim), Some(&path), sets).unwrap()
+}
+
 /// The hand-found 3D set (c = 12 m/s), as `data/hand-3d.toml`.
 fn hand_3d(extra: &[&str]) -> Config {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/data/hand-3d.toml");
     let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-    Config::resolve(Some(3), Some(std::path::Path::new(file)), &sets).unwrap()
+    committed(3, "data/hand-3d.toml", &sets)
 }
 
 #[test]
@@ -82,11 +88,7 @@ fn more_adhesion_gives_a_smaller_equilibrium_angle() {
 /// in the hysteresis window; the drop's angle answers to its adhesion, not to its start alone.
 #[test]
 fn a_packed_drop_brackets_youngs_angle_from_both_sides() {
-    let file = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/physics/Q2-sum-lam6-pack.toml"
-    );
-    let cfg = Config::resolve(Some(3), Some(std::path::Path::new(file)), &[]).unwrap();
+    let cfg = committed(3, "docs/physics/Q2-sum-lam6-pack.toml", &[]);
     let e = validate::equilibrium(&cfg, 10.0, &[0.7], 0.02);
     let (above, below) = (e[0].from_above_deg.unwrap(), e[0].from_below_deg.unwrap());
     let young = e[0].predicted_deg;
@@ -104,13 +106,9 @@ fn a_packed_drop_brackets_youngs_angle_from_both_sides() {
 /// at 9cba272: 102.5° / 81.5° and 92.4° / 96.7°).
 #[test]
 fn an_agitated_start_closes_the_hysteresis_window() {
-    let file = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/physics/Q2-sum-lam6-anneal.toml"
-    );
     let window = |until: &str| {
         let sets = [format!("sph.nu_start_until_s={until}")];
-        let cfg = Config::resolve(Some(3), Some(std::path::Path::new(file)), &sets).unwrap();
+        let cfg = committed(3, "docs/physics/Q2-sum-lam6-anneal.toml", &sets);
         let e = validate::equilibrium(&cfg, 10.0, &[0.5], 0.03);
         (e[0].from_above_deg.unwrap() - e[0].from_below_deg.unwrap()).abs()
     };
@@ -126,11 +124,7 @@ fn an_agitated_start_closes_the_hysteresis_window() {
 /// against the drops' contact radii.
 #[test]
 fn two_drop_sizes_give_the_large_drop_limit() {
-    let file = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/physics/W3-core-pack-anneal-2d.toml"
-    );
-    let cfg = Config::resolve(Some(2), Some(std::path::Path::new(file)), &[]).unwrap();
+    let cfg = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &[]);
     let e = validate::equilibrium_sizes(&cfg, &[10.0, 30.0], &[0.3], 0.05);
     eprintln!("{e:#?}");
     assert_eq!(e.len(), 2);
