@@ -489,6 +489,11 @@ pub fn simulate<const D: usize>(
         contact_length_mm: window.as_ref().map(|a| a.contact_length_m * 1e3),
         film_above_mm: window.as_ref().map(|a| a.film_above_m * 1e3),
         film_below_mm: window.as_ref().map(|a| a.film_below_m * 1e3),
+        first_layer_dx: if cfg.wall.enabled {
+            measure::first_layer::first_layer_dx(&sim.fluid.pos, sc.dx)
+        } else {
+            None
+        },
         angles: window.as_ref().map(|a| a.readings()).unwrap_or_default(),
         status: status_result.as_ref().map(|s| s.status.to_string()),
         status_detail: status_result,

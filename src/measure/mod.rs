@@ -18,6 +18,7 @@
 pub mod accuracy;
 pub mod circle;
 pub mod drop_shape;
+pub mod first_layer;
 pub mod job;
 pub mod kernel;
 pub mod status;

@@ -138,6 +138,11 @@ pub struct SimulationSummary {
     pub contact_length_mm: Option<f64>,
     pub film_above_mm: Option<f64>,
     pub film_below_mm: Option<f64>,
+    /// the liquid's first layer at the end: its mean distance from the wall's face under the
+    /// footprint's inner half, in Δx ([`crate::measure::first_layer::first_layer_dx`]); none
+    /// without a wall or a drop on it
+    #[serde(default)]
+    pub first_layer_dx: Option<f64>,
     /// the window's angles and their standard uncertainties
     #[serde(flatten)]
     pub angles: Readings,

@@ -30,6 +30,10 @@ pub struct Equilibrium {
     pub from_above_deg: Option<f64>,
     #[serde(default)]
     pub from_below_deg: Option<f64>,
+    /// the liquid's first layer at the end, in Δx from the wall's face (the mean of both
+    /// starts' when bracketed; [`crate::measure::first_layer::first_layer_dx`])
+    #[serde(default)]
+    pub first_layer_dx: Option<f64>,
 }
 
 impl Equilibrium {
@@ -164,6 +168,10 @@ pub fn equilibrium_sizes(
                 stable,
                 from_above_deg: above.stable.then_some(a),
                 from_below_deg: below.stable.then_some(b),
+                first_layer_dx: match (above.first_layer_dx, below.first_layer_dx) {
+                    (Some(x), Some(y)) => Some(0.5 * (x + y)),
+                    (x, y) => x.or(y),
+                },
             }
         })
         .collect()
@@ -316,6 +324,7 @@ impl crate::farm::Work for EquilibriumTask {
                     stable: true,
                     from_above_deg: None,
                     from_below_deg: None,
+                    first_layer_dx: s.first_layer_dx,
                 }
             }
             _ => Equilibrium {
@@ -328,6 +337,7 @@ impl crate::farm::Work for EquilibriumTask {
                 stable: false,
                 from_above_deg: None,
                 from_below_deg: None,
+                first_layer_dx: None,
             },
         }
     }
@@ -363,6 +373,11 @@ pub fn equilibrium_checks(eq: &[Equilibrium]) -> Vec<Check> {
                 ),
             },
         );
+        if let Some(x) = e.first_layer_dx {
+            c.note.push_str(&format!(
+                "; the first layer at {x:.3}Δx from the wall's face"
+            ));
+        }
         let moved = !e.pinned();
         if !moved {
             c.note.push_str(&format!(
@@ -466,6 +481,7 @@ mod tests {
                     stable: true,
                     from_above_deg: None,
                     from_below_deg: None,
+                    first_layer_dx: None,
                 }
             })
             .collect();
@@ -507,6 +523,7 @@ mod tests {
             stable: true,
             from_above_deg: Some(above),
             from_below_deg: Some(below),
+            first_layer_dx: None,
         };
         let v = |e: Equilibrium| equilibrium_checks(&[e])[0].verdict;
         assert_eq!(v(row(101.4, 81.9)), Verdict::Pass);

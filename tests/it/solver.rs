@@ -167,6 +167,29 @@ fn the_thesis_cell_rule_wets_more_wall_than_the_distance_rule() {
     assert!(nc > nd + 10, "cell rule wetted {nc}, distance rule {nd}");
 }
 
+/// The summary's first layer: the thesis's block (unjittered) starts with its first layer at Δx/2 from the
+/// wall's face, and its adhesion pulls it in within 200 steps (Δt = 1 µs; 0.436Δx measured
+/// at the commit that added this); without a wall there is none.
+#[test]
+fn the_summary_reads_the_blocks_first_layer_from_the_wall() {
+    let c = cfg(2, &["run.t_end=0.0002", "scene.jitter=0"]);
+    let (sim, sc) = run::setup::<2>(&c).unwrap();
+    let start = dropcal::measure::first_layer::first_layer_dx(&sim.fluid.pos, sc.dx).unwrap();
+    assert!(
+        (start - 0.5).abs() < 1e-9,
+        "first layer at {start}Δx at the start"
+    );
+    let r = run::simulate::<2>(&c, &RunOptions::default(), &mut quiet).unwrap();
+    let pulled = r.summary.first_layer_dx.expect("a block on the wall");
+    assert!(
+        (pulled - 0.436).abs() < 0.005,
+        "first layer at {pulled}Δx after 200 steps"
+    );
+    let free = ["run.t_end=0.0002", "wall.enabled=false"];
+    let r = run::simulate::<2>(&cfg(2, &free), &RunOptions::default(), &mut quiet).unwrap();
+    assert_eq!(r.summary.first_layer_dx, None);
+}
+
 #[test]
 fn gravity_acts_only_after_t_gravity() {
     let c = cfg(
