@@ -177,7 +177,7 @@ impl<const D: usize> CellGrid<D> {
 const CELLS_PER_POINT: f64 = 64.0;
 const MIN_CELL_BUDGET: f64 = 65536.0;
 
-/// The integer factor k ≥ 1 on the cell size that keeps a grid over the box [lo, hi] within
+/// The factor k = 2ⁿ ≥ 1 on the cell size that keeps a grid over the box [lo, hi] within
 /// its cell budget. A dense set (a droplet, a wall) has fewer cells than points and gets k = 1;
 /// a set with a particle flung far away (a run that blew up) would need a cell array of
 /// petabytes at the requested size. A coarser cell still holds every neighbour within the
