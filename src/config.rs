@@ -227,6 +227,12 @@ pub struct WallConfig {
     /// a factor on the wall particles' pressure push (1: the thesis's; 0: none, the fluid
     /// kept out by the pair force's core and the boundary force alone)
     pub push_factor: f64,
+    /// whether the wall particles count in the fluid's summation density (true: the thesis's
+    /// dynamic boundary, a fluid particle at the wall sees a full kernel and the bulk's
+    /// pressure). False: the fluid at the wall has a free surface's density deficit, and
+    /// with `push_factor = 0` the wall acts on the fluid only through the pair force and the
+    /// boundary force, the hard wall of the sharp-kink mean field (docs/physics.md, finding 14)
+    pub in_density: bool,
 }
 
 /// The run.
@@ -425,6 +431,7 @@ impl Config {
                 boundary_d: 0.0,
                 boundary_r0_dx: 0.5,
                 push_factor: 1.0,
+                in_density: true,
             },
             run: RunConfig {
                 t_end,
@@ -607,6 +614,11 @@ impl Config {
             non_negative("wall.boundary_d", w.boundary_d)?;
             in_range("wall.boundary_r0_dx", w.boundary_r0_dx, 0.05, 2.0)?;
             in_range("wall.push_factor", w.push_factor, 0.0, 2.0)?;
+            if !w.in_density && self.sph.density != crate::sph::density::DensityKind::Summation {
+                return Err(invalid(
+                    "wall.in_density = false needs sph.density = \"summation\": a continuity density has no wall sum to leave out",
+                ));
+            }
             non_negative("wall.below_m", w.below_m)?;
             non_negative("wall.above_m", w.above_m)?;
             non_negative("wall.lateral_margin_m", w.lateral_margin_m)?;

@@ -169,6 +169,11 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         k_fn: unit.accel_coefficient(cfg.surface.s_fn, m, D),
         m_fluid: m,
         m_wall: m * cfg.wall.mass_ratio,
+        m_wall_density: if cfg.wall.in_density {
+            m * cfg.wall.mass_ratio
+        } else {
+            0.0
+        },
         gravity,
         t_gravity: cfg.run.t_gravity,
         gravity_ramp: cfg.run.gravity_ramp,
@@ -837,6 +842,11 @@ mod tests {
             p.push_fn < 1e-2,
             "the thesis's dry wall is nearly without adhesion"
         );
+        // the wall counts in the fluid's density with its own mass unless left out
+        assert_eq!(p.m_wall_density, p.m_wall);
+        cfg.wall.in_density = false;
+        assert_eq!(params::<3>(&cfg, &sc).m_wall_density, 0.0);
+        cfg.wall.in_density = true;
         // a push factor multiplies both; the boundary force is off unless D > 0
         cfg.wall.push_factor = 0.5;
         let q = params::<3>(&cfg, &sc);

@@ -64,6 +64,9 @@ pub struct Params<const D: usize> {
     /// thesis's; s_fw/s_ff and s_fn/s_ff with `wall.scaled_push`)
     pub push_fw: f64,
     pub push_fn: f64,
+    /// the wall particles' mass in the fluid's summation density: m_wall, or 0 when the
+    /// wall does not count in it (`wall.in_density = false`)
+    pub m_wall_density: f64,
     /// Monaghan's boundary force on the wall's face x = 0: (r₀, D) (`wall.boundary_*`)
     pub boundary: Option<(f64, f64)>,
     /// a free-slip wall: no viscous fluid–wall term (`wall.slip`)
@@ -649,7 +652,7 @@ impl<const D: usize> Simulation<D> {
     /// Summation density ρᵢ = Σⱼ mⱼWᵢⱼ, self included (thesis eq. 3.15), and from it the Tait
     /// pressure and Pᵢ/ρᵢ² in the same pass.
     fn density<K: Kernel<D>>(&mut self, k: K) {
-        let (mf, mw) = (self.params.m_fluid, self.params.m_wall);
+        let (mf, mw) = (self.params.m_fluid, self.params.m_wall_density);
         let w0 = k.w(0.0);
         let fw = &self.fw;
         let wall = self.plan.wall;

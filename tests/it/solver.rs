@@ -36,6 +36,56 @@ fn interior_lattice_particles_read_exactly_rho0() {
     }
 }
 
+/// `wall.in_density = false` leaves the wall out of the fluid's summation density: on the
+/// unjittered 2D block the first layer (x = Δx/2) loses the wall's share of its kernel sum,
+/// and particles more than h from the wall's face keep their density to the bit.
+#[test]
+fn a_wall_left_out_of_the_density_leaves_the_first_layer_a_deficit() {
+    let rho = |in_density: &str| {
+        let c = cfg(
+            2,
+            &["scene.jitter=0.0", &format!("wall.in_density={in_density}")],
+        );
+        let (sim, sc) = run::setup::<2>(&c).unwrap();
+        (
+            sim.fluid.pos.clone(),
+            sim.fluid.rho.clone(),
+            sc.dx,
+            c.sph.h,
+            c.fluid.rho0,
+        )
+    };
+    let (pos, with_wall, dx, h, rho0) = rho("true");
+    let (_, without, _, _, _) = rho("false");
+    let (mut first, mut far) = (0, 0);
+    for ((p, a), b) in pos.iter().zip(&with_wall).zip(&without) {
+        if p[0] < dx {
+            first += 1;
+            // the wall's share of a full sum is several percent of ρ₀
+            assert!(a - b > 0.05 * rho0, "first layer at {p:?}: {a} vs {b}");
+        } else if p[0] > h {
+            far += 1;
+            assert_eq!(a, b, "beyond the wall's reach at {p:?}");
+        }
+    }
+    assert!(
+        first > 10 && far > 10,
+        "{first} first-layer and {far} far particles"
+    );
+    let bad = Config::resolve(
+        Some(2),
+        None,
+        &[
+            "wall.in_density=false".into(),
+            "sph.density=continuity".into(),
+        ],
+    );
+    assert!(
+        bad.is_err_and(|e| e.to_string().contains("wall.in_density")),
+        "a continuity density has no wall sum to leave out"
+    );
+}
+
 /// (count, max |ρ/ρ₀ − 1|) over particles at least h inside the block.
 fn interior_error<const D: usize>(pos: &[[f64; D]], rho: &[f64], h: f64) -> (usize, f64) {
     let (lo, hi) = dropcal::sph::vector::bounds(pos);
