@@ -151,6 +151,49 @@ fn two_drop_sizes_give_the_large_drop_limit() {
     assert!(l[0].lambda_m.abs() < 1e-4, "{l:?}");
 }
 
+/// The boundary force holds the liquid's first layer off the wall's face (docs/physics.md,
+/// finding 14): the 2D base of `docs/physics/W3-core-pack-anneal-2d.toml` without gravity at
+/// s_fw = s_fn = 0.3 and 0.7 s_ff, from caps 25° above Young's, 0.03 s. Without the force the
+/// first layer sits at 0.491Δx and 0.415Δx (the stronger adhesion pulls it in); with
+/// `wall.boundary_d = 0.1` (r₀ = Δx/2) at 0.524Δx and 0.476Δx (measured at the commit that
+/// added this test).
+#[test]
+fn the_boundary_force_holds_the_first_layer_off_the_wall() {
+    let layer = |ratio: f64, cap: f64, d: f64| {
+        let base = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &[]);
+        let s = ratio * base.surface.s_ff;
+        let sets = [
+            format!("surface.s_fw={s}"),
+            format!("surface.s_fn={s}"),
+            "fluid.g=0".into(),
+            "run.t_end=0.03".into(),
+            format!("scene.cap_angle_deg={cap}"),
+            format!("wall.boundary_d={d}"),
+        ];
+        let cfg = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &sets);
+        let r = dropcal::run::simulate::<2>(&cfg, &Default::default(), &mut |_| {}).unwrap();
+        assert!(r.summary.stable, "ratio {ratio}, D {d}");
+        r.summary.first_layer_dx.expect("a drop on the wall")
+    };
+    let measured = [
+        (0.3, 138.6, 0.0, 0.491),
+        (0.3, 138.6, 0.1, 0.524),
+        (0.7, 91.4, 0.0, 0.415),
+        (0.7, 91.4, 0.1, 0.476),
+    ];
+    let got: Vec<f64> = measured
+        .iter()
+        .map(|&(r, a, d, _)| layer(r, a, d))
+        .collect();
+    for (&(r, _, d, want), &x) in measured.iter().zip(&got) {
+        assert!(
+            (x - want).abs() < 0.01,
+            "ratio {r}, D {d}: first layer at {x}Δx"
+        );
+    }
+    assert!(got[1] > got[0] + 0.02 && got[3] > got[2] + 0.04, "{got:?}");
+}
+
 #[test]
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
