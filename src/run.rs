@@ -188,7 +188,8 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         wall_pressure: cfg.wall.pressure,
         push_fw: cfg.wall.push_factor * push(cfg.surface.s_fw),
         push_fn: cfg.wall.push_factor * push(cfg.surface.s_fn),
-        boundary: (cfg.wall.enabled && cfg.wall.boundary_d > 0.0)
+        // acts only where the scene has a wall (the solver's plan)
+        boundary: (cfg.wall.boundary_d > 0.0)
             .then_some((cfg.wall.boundary_r0_dx * sc.dx, cfg.wall.boundary_d)),
         wall_slip: cfg.wall.slip,
         fw_fixed_core: cfg.surface.fw_fixed_core,
@@ -494,7 +495,7 @@ pub fn simulate<const D: usize>(
         contact_length_mm: window.as_ref().map(|a| a.contact_length_m * 1e3),
         film_above_mm: window.as_ref().map(|a| a.film_above_m * 1e3),
         film_below_mm: window.as_ref().map(|a| a.film_below_m * 1e3),
-        first_layer_dx: if cfg.wall.enabled {
+        first_layer_dx: if sim.plan.wall {
             measure::first_layer::first_layer_dx(&sim.fluid.pos, sc.dx)
         } else {
             None

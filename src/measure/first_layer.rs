@@ -18,17 +18,16 @@ pub fn first_layer_dx<const D: usize>(pos: &[[f64; D]], dx: f64) -> Option<f64> 
     if D < 2 || dx.is_nan() || dx <= 0.0 || pos.iter().flatten().any(|x| !x.is_finite()) {
         return None;
     }
-    let lateral = |p: &[f64; D]| -> Vec<f64> { p[1..].to_vec() };
-    let foot: Vec<Vec<f64>> = pos
+    // the footprint's particles by their coordinates along the face
+    let foot: Vec<&[f64]> = pos
         .iter()
         .filter(|p| p[0] < FOOTPRINT_DEPTH_DX * dx)
-        .map(lateral)
+        .map(|p| &p[1..])
         .collect();
     if foot.len() < 3 {
         return None;
     }
-    let k = D - 1;
-    let centre: Vec<f64> = (0..k)
+    let centre: Vec<f64> = (0..D - 1)
         .map(|d| {
             let (lo, hi) = foot
                 .iter()

@@ -159,9 +159,10 @@ fn two_drop_sizes_give_the_large_drop_limit() {
 /// added this test).
 #[test]
 fn the_boundary_force_holds_the_first_layer_off_the_wall() {
+    let file = "docs/physics/W3-core-pack-anneal-2d.toml";
+    let s_ff = committed(2, file, &[]).surface.s_ff;
     let layer = |ratio: f64, cap: f64, d: f64| {
-        let base = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &[]);
-        let s = ratio * base.surface.s_ff;
+        let s = ratio * s_ff;
         let sets = [
             format!("surface.s_fw={s}"),
             format!("surface.s_fn={s}"),
@@ -170,7 +171,7 @@ fn the_boundary_force_holds_the_first_layer_off_the_wall() {
             format!("scene.cap_angle_deg={cap}"),
             format!("wall.boundary_d={d}"),
         ];
-        let cfg = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &sets);
+        let cfg = committed(2, file, &sets);
         let r = dropcal::run::simulate::<2>(&cfg, &Default::default(), &mut |_| {}).unwrap();
         assert!(r.summary.stable, "ratio {ratio}, D {d}");
         r.summary.first_layer_dx.expect("a drop on the wall")
