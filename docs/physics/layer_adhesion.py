@@ -19,14 +19,8 @@ c = 27.0 / (4.0 * (1.0 - q0) ** 3)
 r = Poly([0.0, 1.0])
 force = c * (r / h - q0) * (1.0 - r / h) ** 2  # attraction > 0, Δx = 1
 phi = force.integ(lbnd=h)  # φ(r) = ∫_h^r F = −∫_r^h F: attraction lowers the energy
-sheet_poly = -2.0 * 3.141592653589793 * (phi * r).integ(lbnd=h)  # Ψ(z) = 2π∫_z^h φ s ds
-
-
-def sheet(z):
-    """a point against a sheet of unit areal density at distance z ≥ 0"""
-    return sheet_poly(z) if z < h else 0.0
-
-
+sheet_poly = -2.0 * 3.141592653589793 * (phi * r).integ(lbnd=h)  # Ψ(z) = 2π∫_z^h φ s ds: a point
+# against a sheet of unit areal density at distance z
 half_poly = -(sheet_poly.integ(lbnd=h))  # ∫_d^h Ψ: a point against a half-space from d ≥ 0
 
 
