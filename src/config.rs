@@ -199,8 +199,9 @@ pub struct WallConfig {
     /// lacks the half space behind it, so without the clamp a dry wall reads ρ ≈ ρ₀/2 and a
     /// pressure near −B that sucks fluid into the wall (an artefact of the layer count).
     pub clamp_negative_pressure: bool,
-    /// `summation` (the wall's own equation of state, the thesis's) or `extrapolated` (the
-    /// pressure of the fluid beside it, Adami et al. 2012); see [`crate::sph::wall`]
+    /// `summation` (the wall's own equation of state, the thesis's), `extrapolated` (the
+    /// pressure of the fluid beside it, Adami et al. 2012) or `zero` (none: the fluid's own
+    /// pressure pushes it off the wall); see [`crate::sph::wall`]
     pub pressure: crate::sph::wall::WallPressure,
     /// wall particle mass over the fluid's (1: the thesis's): above 1 the wall's summation
     /// density, and so its pressure, rises to the fluid's cohesion-compressed level

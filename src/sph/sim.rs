@@ -755,11 +755,13 @@ impl<const D: usize> Simulation<D> {
         let eos = self.params.eos;
         for &j in &self.active_wall {
             let j = j as usize;
-            let p = if extrapolated {
-                let (a, b) = self.wall_weight[j];
-                extrapolated_pressure(a, b)
-            } else {
-                eos.pressure(wall.rho[j])
+            let p = match self.params.wall_pressure {
+                WallPressure::Extrapolated => {
+                    let (a, b) = self.wall_weight[j];
+                    extrapolated_pressure(a, b)
+                }
+                WallPressure::Summation => eos.pressure(wall.rho[j]),
+                WallPressure::Zero => 0.0,
             };
             wall.p[j] = floored(p, self.params.wall_pressure_floor);
             if extrapolated {

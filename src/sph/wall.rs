@@ -17,7 +17,10 @@
 //! inverted equation of state. A summation wall reads the lattice's density, about ρ₀ and so a
 //! pressure near zero, while the fluid beside it holds the positive pressure that balances its
 //! cohesion: such a wall pushes back less than fluid would, and strong adhesion pulls fluid
-//! particles into it. An extrapolated wall pushes back as the fluid does.
+//! particles into it. An extrapolated wall pushes back as the fluid does. A zero wall pressure
+//! ([`WallPressure::Zero`]) leaves the fluid's own Pᵢ/ρᵢ² term, the derivative of its Tait
+//! energy at a summation density that counts the wall, so the fluid–wall forces conserve the
+//! potential energy that a damped drop then minimises.
 
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +48,10 @@ pub enum WallPressure {
     Summation,
     /// the kernel-weighted pressure of the fluid beside it, plus the hydrostatic term
     Extrapolated,
+    /// none: the wall acts on the fluid only through the fluid's own pressure at its summation
+    /// density (wall particles included), the pair and the boundary force, which all derive
+    /// from one potential energy (docs/physics.md, finding 15)
+    Zero,
 }
 
 /// The extrapolated wall pressure from the sums Σᵢ (Pᵢ + ρᵢ g·(r_w − rᵢ)) Wᵢw and Σᵢ Wᵢw.

@@ -36,6 +36,50 @@ fn interior_lattice_particles_read_exactly_rho0() {
     }
 }
 
+/// `wall.pressure = "zero"` leaves every wall particle's pressure at zero (the fluid–wall
+/// pressure force is then only the fluid's own Pᵢ/ρᵢ², the gradient of its Tait energy), where
+/// the thesis's summation wall under the 3D 10 mg block reads positive pressures; the fluid's
+/// densities and pressures are the same after the first pass (the wall's pressure acts in the
+/// forces only).
+#[test]
+fn a_zero_wall_pressure_pushes_only_through_the_fluids_own_pressure() {
+    let run = |pressure: &str| {
+        let c = cfg(3, &[&format!("wall.pressure={pressure}")]);
+        let (mut sim, _) = run::setup::<3>(&c).unwrap();
+        let first = sim.fluid.rho.clone();
+        for _ in 0..50 {
+            sim.step().unwrap();
+        }
+        // the wall particles the fluid reaches (the step's active wall)
+        let h2 = c.sph.h * c.sph.h;
+        let near: Vec<usize> = (0..sim.wall.len())
+            .filter(|&j| {
+                sim.fluid.pos.iter().any(|p| {
+                    (0..3)
+                        .map(|d| (p[d] - sim.wall.pos[j][d]).powi(2))
+                        .sum::<f64>()
+                        < h2
+                })
+            })
+            .collect();
+        let p: Vec<(f64, f64)> = near
+            .iter()
+            .map(|&j| (sim.wall.p[j], sim.wall.p_rho2[j]))
+            .collect();
+        (first, p)
+    };
+    let (rho_s, p_s) = run("summation");
+    let (rho_z, p_z) = run("zero");
+    assert_eq!(rho_s, rho_z);
+    assert!(
+        p_s.iter().filter(|p| p.0 > 0.0).count() > 10,
+        "the summation wall pushes"
+    );
+    assert!(p_z.len() > 100 && p_z.iter().all(|&p| p == (0.0, 0.0)));
+    let bad = Config::resolve(Some(3), None, &["wall.pressure=none".into()]);
+    assert!(bad.is_err_and(|e| e.to_string().contains("wall.pressure")));
+}
+
 /// `wall.in_density = false` leaves the wall out of the fluid's summation density: on the
 /// unjittered 2D block the first layer (x = Δx/2) loses the wall's share of its kernel sum,
 /// and particles more than h from the wall's face keep their density to the bit.
