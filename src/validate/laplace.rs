@@ -1,4 +1,4 @@
-//! Free drops (no wall, no gravity) and the Laplace pressure against 1/R: σ_eff from the mechanical and the EOS centre pressure.
+//! Free drops (no wall, no gravity): σ_eff from the Laplace pressure against 1/R (mechanical and EOS centre pressures) and from each drop's surface energy.
 
 use super::*;
 
@@ -100,6 +100,14 @@ pub struct FreeDrop {
     /// mean ρ/ρ₀ − 1 within R/2 of the centre
     pub centre_density_error: f64,
     pub stable: bool,
+    /// σ from the drop's energy at the end of the run ([`surface_energy`]; N/m), NaN if it
+    /// blew up or the strengths have no SI reading
+    #[serde(default = "nan")]
+    pub sigma_energy: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
@@ -145,6 +153,25 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         }
     }
     let k = k.max(1) as f64;
+    let sigma_energy = s_ff_si(&cfg)
+        .filter(|_| stable)
+        .and_then(|s| {
+            let pair = PairPotential {
+                s,
+                profile: sim.params.ff_profile,
+                h: sim.params.kernel.h(),
+            };
+            let f = &sim.fluid;
+            surface_energy(
+                &f.pos,
+                &f.rho,
+                sim.params.m_fluid,
+                &pair,
+                &sim.params.eos,
+                r_eq,
+            )
+        })
+        .map_or(f64::NAN, |e| e.0);
     Ok(FreeDrop {
         mass_mg,
         n_fluid: n,
@@ -153,6 +180,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         p_mech_pa: pm / k,
         centre_density_error: de / k,
         stable,
+        sigma_energy,
     })
 }
 
@@ -232,6 +260,8 @@ pub struct Laplace {
     pub r2_eos: f64,
     /// the mean-field prediction (N/m)
     pub sigma_kb: f64,
+    /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
+    pub sigma_energy: f64,
 }
 
 /// The SI pair strength of the fluid–fluid force (N, or N/m in 2D), if the reading has one.
@@ -269,7 +299,13 @@ pub fn laplace(base: &Config, masses: &[f64], t_end: f64) -> Result<Laplace, Str
     let kb = s_ff_si(base)
         .map(|s| kirkwood_buff_sigma(dim, ff_profile(base), s, base.sph.h, base.dx()))
         .unwrap_or(f64::NAN);
+    let sigma_energy = ok
+        .iter()
+        .filter(|d| d.sigma_energy.is_finite())
+        .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
+        .map_or(f64::NAN, |d| d.sigma_energy);
     Ok(Laplace {
+        sigma_energy,
         drops,
         sigma_mech: bm / factor,
         intercept_mech_pa: am,
@@ -304,6 +340,22 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         format!(
             "r² = {:.3}; intercept {:.1} Pa (the bulk's cohesive compression)",
             lap.r2_eos, lap.intercept_eos_pa
+        ),
+    ));
+    let each: Vec<String> = lap
+        .drops
+        .iter()
+        .map(|d| format!("{:.4}", d.sigma_energy))
+        .collect();
+    checks.push(Check::ratio(
+        "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
+        lap.sigma_energy,
+        lap.sigma_kb,
+        "N/m",
+        (0.9, 1.1),
+        format!(
+            "the largest stable drop's excess energy over its bulk's per area; each drop, smallest first: {} N/m",
+            each.join(" / ")
         ),
     ));
     let smallest_jump = lap

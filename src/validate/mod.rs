@@ -48,6 +48,7 @@ mod mean_field;
 mod rayleigh;
 mod retention;
 mod rounding;
+mod surface_energy;
 
 pub use equilibrium::*;
 pub use judge::*;
@@ -56,6 +57,7 @@ pub use mean_field::*;
 pub use rayleigh::*;
 pub use retention::*;
 pub use rounding::*;
+pub use surface_energy::*;
 
 /// How much to run.
 #[derive(Clone, Debug)]

@@ -212,6 +212,7 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     assert_eq!(code, 0, "{err}");
     for row in [
         "σ_eff from the mechanical",
+        "surface energy (energy route)",
         "Rayleigh",
         "equilibrium angle",
         "ρgA",
