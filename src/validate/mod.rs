@@ -17,6 +17,10 @@
 //!   pressure P + P_pair, where P_pair = (n/2d) Σⱼ rᵢⱼ·Fᵢⱼ is the virial of the pair force
 //!   ([`pair_virial_pressure`]): only the mechanical pressure is zero outside the drop, so its
 //!   intercept should vanish.
+//! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
+//!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the
+//!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface
+//!   tension as the excess of that energy over its bulk's per unit area: σ_E, from one drop.
 //! - **Rayleigh oscillation** ([`rayleigh`]): a free drop, relaxed past an agitated start if it
 //!   has one, is given the l = 2 potential flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); its
 //!   deformation oscillates at ω_d with decay rate γ, and ω₀ = √(ω_d² + γ²) is compared with
