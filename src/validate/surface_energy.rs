@@ -6,7 +6,10 @@
 //! the interior, within R/2 of the centre, gives the bulk energy per particle ε; the excess
 //! E − Nε over the area of the equimolar sphere (circle in 2D) of the interior's density is
 //! σ_E. Unlike the Laplace fit it needs no pressure difference of a few percent of the bulk's
-//! and no fit over sizes: one drop at rest gives it (docs/physics.md, finding 15).
+//! and no fit over sizes: one drop at rest gives it (docs/physics.md, finding 15). Exact for
+//! the summation density; with a continuity density (integrated, so not the kernel sum of the
+//! positions) the pressure force is the energy's gradient only as far as the two densities
+//! agree.
 
 use super::*;
 use crate::sph::eos::Tait;
