@@ -31,10 +31,28 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
             l.sigma_kb
         );
     }
+    // the energy route: each drop's surface energy, about 0.62–0.64 of the mean field for these
+    // 3D drops (measured 0.618 / 0.634 / 0.639; docs/physics.md, finding 15), the row's value
+    // the largest drop's
+    for (d, want) in l.drops.iter().zip([0.618, 0.634, 0.639]) {
+        let got = d.sigma_energy / l.sigma_kb;
+        assert!(
+            (got - want).abs() < 0.015,
+            "{} mg: σ_E {got} of the mean field",
+            d.mass_mg
+        );
+    }
+    assert_eq!(l.sigma_energy, l.drops[2].sigma_energy);
     let broken = hand_3d(&["surface.s_ff=0.0"]);
     let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01).unwrap();
     eprintln!("{b:#?}");
     assert_eq!(b.sigma_kb, 0.0);
+    assert!(
+        b.drops
+            .iter()
+            .all(|d| d.sigma_energy.abs() < 1e-4 * l.sigma_energy),
+        "without cohesion the surface holds no energy"
+    );
     assert!(
         b.sigma_mech.abs() < 0.2 * l.sigma_mech,
         "without cohesion σ_eff = {} (with: {})",
