@@ -14,6 +14,8 @@ fluid-wall pair's potential (strength s_fw) and the boundary force's potential.
   8 Dx: 60 mg at ratios 0.3-0.7). With --sigma-lv S it also prints Young's angle with the
   liquid's own tensions, arccos(-sigma_sl / S) (the bare wall has no energy: sigma_sv = 0), and
   the fluid-wall pair energy per area (the mean-field work of adhesion at the measured layers).
+Every line ends with the whole drop's potential energy E (the sum of the shares) and its kinetic
+energy.
 
 The core profile f(q) = c (q - q0)(1 - q)^2 only (`surface.core_ff`, `surface.core_fw` > 0), 3D.
 Usage: interface_energy.py [--sigma-lv S] RUN_DIR..."""
@@ -44,6 +46,7 @@ def shares(run):
     a = np.genfromtxt(f"{run}/particles_final.csv", delimiter=",", names=True, dtype=None, encoding=None)
     f = a[a["kind"] == "fluid"]
     x = np.stack([f["x"], f["y"], f["z"]], 1)
+    v = np.stack([f["vx"], f["vy"], f["vz"]], 1)
     rho = f["rho"]
 
     def prim(r):
@@ -68,7 +71,8 @@ def shares(run):
         if d > 0:
             q = r0 / np.maximum(x[:, 0], 0.01 * r0)
             share += np.where(x[:, 0] < r0, m * d * (q**12 / 12 - q**4 / 4 + 1 / 6), 0.0)
-    return x, rho, share, fw, m, dx, wl["enabled"]
+    kinetic = 0.5 * m * (v * v).sum()
+    return x, rho, share, fw, m, dx, wl["enabled"], kinetic
 
 
 args = sys.argv[1:]
@@ -77,7 +81,9 @@ if args and args[0] == "--sigma-lv":
     sigma_lv = float(args[1])
     args = args[2:]
 for run in args:
-    x, rho, share, fw, m, dx, wall = shares(run)
+    x, rho, share, fw, m, dx, wall, kinetic = shares(run)
+    energy = f"E {share.sum():.6e} J, kinetic {kinetic:.2e} J"
+
     if not wall:
         c = x.mean(0)
         r_eq = (3 * len(x) * m / (4 * math.pi * 1000.0)) ** (1 / 3)
@@ -85,7 +91,7 @@ for run in args:
         eps = share[inner].mean()
         radius = (3 * len(x) * m / rho[inner].mean() / (4 * math.pi)) ** (1 / 3)
         sigma = (share.sum() - len(x) * eps) / (4 * math.pi * radius**2)
-        print(f"{run}: free drop, N {len(x)}, R {radius * 1e3:.3f} mm: sigma_lv {sigma:.4f} N/m")
+        print(f"{run}: free drop, N {len(x)}, R {radius * 1e3:.3f} mm: sigma_lv {sigma:.4f} N/m; {energy}")
         continue
     foot = x[x[:, 0] < dx]
     centre = 0.5 * (foot[:, 1:].min(0) + foot[:, 1:].max(0))
@@ -100,7 +106,7 @@ for run in args:
         out.append((share[col & (depth < cut)] - eps).sum() / area)
     line = (
         f"{run}: column {0.5 * radius / dx:.2f} Dx; sigma_sl {' / '.join(f'{s:.4f}' for s in out)} J/m^2 "
-        f"(x_cut 4 / 5 / 6 Dx); fluid-wall pair energy {fw[col].sum() / area:.4f} J/m^2"
+        f"(x_cut 4 / 5 / 6 Dx); fluid-wall pair energy {fw[col].sum() / area:.4f} J/m^2; {energy}"
     )
     if sigma_lv:
         s = float(np.mean(out))
