@@ -51,10 +51,6 @@ fn ten_mg() -> f64 {
     10.0
 }
 
-fn nan() -> f64 {
-    f64::NAN
-}
-
 /// The contact radius a (m) of a spherical cap (3D) of volume `size` (m³), or of a circular
 /// segment (2D) of area `size` per unit depth (m²), with contact angle θ: a = R sin θ where
 /// V = πR³(2 − 3 cos θ + cos³ θ)/3, A = R²(θ − sin θ cos θ). NaN for θ outside (0°, 180°).

@@ -106,10 +106,6 @@ pub struct FreeDrop {
     pub sigma_energy: f64,
 }
 
-fn nan() -> f64 {
-    f64::NAN
-}
-
 pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
     let mut c = base.clone();
     c.scene.mass_mg = mass_mg;
@@ -120,7 +116,11 @@ pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
 }
 
 pub(super) fn equivalent_radius(dim: usize, n: usize, cfg: &Config) -> f64 {
-    let v = n as f64 * cfg.scene.particle_mass_kg / cfg.fluid.rho0;
+    ball_radius(dim, n as f64 * cfg.scene.particle_mass_kg / cfg.fluid.rho0)
+}
+
+/// The radius of the sphere of volume `v` (3D) or the circle of area `v` (2D).
+pub(super) fn ball_radius(dim: usize, v: f64) -> f64 {
     if dim == 3 {
         (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
     } else {

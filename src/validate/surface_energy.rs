@@ -15,7 +15,8 @@ use super::*;
 use crate::sph::eos::Tait;
 
 /// ∫_q^1 f(t) dt of a pair profile by eight-point Gauss–Legendre quadrature on [q, 1] (exact for
-/// the core's cubic, 1e-15 for the cosines): the pair potential is U(r) = −s h ∫_{r/h}^1 f, the
+/// the core's cubic; the quadrature's error bound is about 1e-20 for the thesis's cosine and
+/// 1e-11 for Tartakovsky's cos 3x): the pair potential is U(r) = −s h ∫_{r/h}^1 f, the
 /// energy whose negative gradient is the attraction s f(r/h) (negative where f pulls).
 pub fn profile_integral(profile: PairProfile, q: f64) -> f64 {
     const X: [f64; 4] = [
@@ -66,7 +67,6 @@ pub fn surface_energy<const D: usize>(
     eos: &Tait,
     r_eq: f64,
 ) -> Option<(f64, f64, f64)> {
-    let h = pair.h;
     if pos.iter().flatten().any(|x| !x.is_finite()) {
         return None;
     }
@@ -74,11 +74,11 @@ pub fn surface_energy<const D: usize>(
     if inner.is_empty() {
         return None;
     }
-    let grid = CellGrid::build(pos, h);
+    let grid = CellGrid::build(pos, pair.h);
     let share: Vec<f64> = (0..pos.len())
         .map(|i| {
             let mut u = 0.0;
-            grid.for_each_within(&pos[i], h, |j, r| {
+            grid.for_each_within(&pos[i], pair.h, |j, r| {
                 if j as usize != i {
                     u += pair.u(r);
                 }
@@ -89,13 +89,11 @@ pub fn surface_energy<const D: usize>(
     let n = inner.len() as f64;
     let eps = inner.iter().map(|&i| share[i]).sum::<f64>() / n;
     let rho_bulk = inner.iter().map(|&i| rho[i]).sum::<f64>() / n;
-    let volume = pos.len() as f64 * m / rho_bulk;
-    let (radius, area) = if D == 3 {
-        let r = (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt();
-        (r, 4.0 * std::f64::consts::PI * r * r)
+    let radius = ball_radius(D, pos.len() as f64 * m / rho_bulk);
+    let area = if D == 3 {
+        4.0 * std::f64::consts::PI * radius * radius
     } else {
-        let r = (volume / std::f64::consts::PI).sqrt();
-        (r, 2.0 * std::f64::consts::PI * r)
+        2.0 * std::f64::consts::PI * radius
     };
     let excess = share.iter().sum::<f64>() - pos.len() as f64 * eps;
     Some((excess / area, eps, radius))
