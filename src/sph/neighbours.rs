@@ -211,16 +211,17 @@ pub struct PairChunk {
     pub(crate) j: Vec<u32>,
     /// distances |rᵢⱼ| (m)
     pub(crate) r: Vec<f64>,
-    /// In a list filtered from candidates: where each pair sits in its candidate chunk.
+    /// In a list filtered from a symmetric candidate list: where each pair sits in its
+    /// candidate chunk (the passes read the pair's gᵢⱼ slot through it).
     pub(crate) cand: Vec<u32>,
     /// In a symmetric candidate list after [`PairList::link_mates`]: for every pair, where
     /// the one evaluation of the pair {i, j} sits in a list-wide array with one entry per
     /// candidate ([`PairList::offsets`]): its own slot if j > i, its mate's if j < i.
     pub(crate) upper_slot: Vec<u32>,
-    /// In a list filtered from a symmetric one: the pairs with j > i (indices into `j`, `r`,
-    /// `cand`), and the chunk-local index of their i; the first `n_up` are valid.
-    pub(crate) up: Vec<u32>,
-    pub(crate) up_k: Vec<u32>,
+    /// In a list filtered from a symmetric one: the pairs with j > i, each as [its index into
+    /// `j`, `r` and `cand`, the chunk-local index of its i] (one store per candidate in the
+    /// filter instead of two); the first `n_up` are valid.
+    pub(crate) up: Vec<[u32; 2]>,
     pub(crate) n_up: usize,
 }
 
@@ -244,8 +245,8 @@ impl PairChunk {
     }
 
     /// The pairs with j > i (see [`Self::up`]) and their particles' chunk-local indices.
-    pub fn upper(&self) -> (&[u32], &[u32]) {
-        (&self.up[..self.n_up], &self.up_k[..self.n_up])
+    pub fn upper(&self) -> &[[u32; 2]] {
+        &self.up[..self.n_up]
     }
 
     /// Query particles in the chunk.
@@ -332,10 +333,11 @@ impl PairList {
                 out.start.push(0);
                 grow(&mut out.j, len);
                 grow(&mut out.r, len);
-                grow(&mut out.cand, len);
                 if symmetric {
-                    grow(&mut out.up, len);
-                    grow(&mut out.up_k, len);
+                    grow(&mut out.cand, len);
+                    if out.up.len() < len {
+                        out.up.resize(len, [0; 2]);
+                    }
                 }
                 let (mut n, mut nu) = (0, 0);
                 for (k, p) in qs.iter().enumerate() {
@@ -346,10 +348,9 @@ impl PairList {
                         let keep = r2 < h2;
                         out.j[n] = j;
                         out.r[n] = r2.sqrt();
-                        out.cand[n] = (a + e) as u32;
                         if symmetric {
-                            out.up[nu] = n as u32;
-                            out.up_k[nu] = k as u32;
+                            out.cand[n] = (a + e) as u32;
+                            out.up[nu] = [n as u32, k as u32];
                             nu += usize::from(keep & (j > i));
                         }
                         n += usize::from(keep);
@@ -560,8 +561,7 @@ mod tests {
         // the j > i pairs are half of all, each once
         let mut n_up = 0;
         for (c, kept) in list.chunks.iter().enumerate() {
-            let (up, up_k) = kept.upper();
-            for (&e, &k) in up.iter().zip(up_k) {
+            for &[e, k] in kept.upper() {
                 let (e, k) = (e as usize, k as usize);
                 assert!(kept.start[k] as usize <= e && e < kept.start[k + 1] as usize);
                 assert!(kept.j[e] as usize > c * CHUNK + k);

@@ -192,14 +192,13 @@ impl PairScratch {
     ) {
         let (pos, vel, rho, p_rho2) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p_rho2);
         // the buffers only grow: refilling them each step would cost a memset per pass
-        let (up, up_k) = ff.upper();
+        let up = ff.upper();
         let n = up.len();
         self.n = n;
         grow(&mut self.r, n);
         grow(&mut self.coef, n);
         let base = c * CHUNK;
-        let src = up.iter().zip(up_k);
-        for ((r, coef), (&e, &k)) in self.r.iter_mut().zip(&mut self.coef).zip(src.clone()) {
+        for ((r, coef), &[e, k]) in self.r.iter_mut().zip(&mut self.coef).zip(up) {
             let (i, e) = (base + k as usize, e as usize);
             *r = ff.r[e];
             *coef = p_rho2[i] + p_rho2[ff.j[e] as usize];
@@ -207,7 +206,7 @@ impl PairScratch {
         if VISC {
             grow(&mut self.vr, n);
             grow(&mut self.rho_sum, n);
-            for ((vr, rho_sum), (&e, &k)) in self.vr.iter_mut().zip(&mut self.rho_sum).zip(src) {
+            for ((vr, rho_sum), &[e, k]) in self.vr.iter_mut().zip(&mut self.rho_sum).zip(up) {
                 let (i, j) = (base + k as usize, ff.j[e as usize] as usize);
                 *vr = dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]));
                 *rho_sum = rho[i] + rho[j];
@@ -923,7 +922,7 @@ impl<const D: usize> Simulation<D> {
                 super::lanes::wide(|| {
                     crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                 });
-                for (&e, &v) in ff.upper().0.iter().zip(&sc.coef) {
+                for (&[e, _], &v) in ff.upper().iter().zip(&sc.coef) {
                     g[ff.cand[e as usize] as usize] = v;
                 }
                 if let Some(w) = &wall {
