@@ -3,7 +3,8 @@
 //! same state: issue 18's "twice the tuned C kernel per core".
 //!
 //! `cargo bench --bench ckernel [-- MASS_MG ... [--steps N] [--rounds R]]` (default: 10 and
-//! 30 mg of `data/hand-3d.toml`, 2,000 steps, 5 rounds). For each mass: the scene after a
+//! 30 mg of `data/hand-3d.toml`, 2,000 steps, 5 rounds; a filter that is not part of the name
+//! `ckernel`, as `cargo bench -- FILTER` passes to every bench, skips it). For each mass: the scene after a
 //! 200-step warm-up is dumped; both advance 20 steps from it and must agree (positions to
 //! 1e-10 m, accelerations to 1e-6 of the largest: the same formulation, up to the C kernel's
 //! fast-math rounding), then each round times the C binary's loop and the library's
@@ -190,7 +191,18 @@ fn main() {
                     .expect("--rounds R")
             }
             "--bench" => {}
-            m => masses.push(m.parse::<f64>().expect("a mass in mg, --steps or --rounds")),
+            m => match m.parse::<f64>() {
+                Ok(mass) if mass > 0.0 => masses.push(mass),
+                // `cargo bench -- FILTER` hands every bench the filter: run only if it names this one
+                _ if !m.starts_with('-') && "ckernel".contains(m) => {}
+                _ if !m.starts_with('-') => {
+                    println!("ckernel: skipped (the filter {m:?} is not this bench's name)");
+                    return;
+                }
+                _ => panic!(
+                    "unknown option {m:?}: the options are masses in mg, --steps N, --rounds R"
+                ),
+            },
         }
     }
     if masses.is_empty() {

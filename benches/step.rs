@@ -131,6 +131,11 @@ fn numerics(c: &mut Criterion) {
             "data/hand-3d.toml",
             Some("sph.exact_sums=false"),
         ),
+        (
+            "thesis_hand_lane_forces",
+            "data/hand-3d.toml",
+            Some("sph.lane_forces=true"),
+        ),
         ("thesis_sigma", "docs/physics/Q2-sum-cos.toml", None),
         ("w3_continuity_cores", "docs/physics/W3-con-core.toml", None),
         ("w4_continuity_cores", "docs/physics/W4-con-core.toml", None),

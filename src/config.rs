@@ -149,6 +149,12 @@ pub struct SphConfig {
     /// compiler vectorises (false: the same sum rounded differently; judge it by seed
     /// ensembles, docs/performance.md)
     pub exact_sums: bool,
+    /// sum each particle's fluid–fluid pair forces in four interleaved lanes, each pair's gᵢⱼ
+    /// evaluated inside the sum from both of its particles (true: vectorised, the same terms
+    /// rounded differently; judge it by seed ensembles, docs/performance.md), or with each gᵢⱼ
+    /// evaluated once, stored and added in list order (false: the thesis's arithmetic, bit
+    /// for bit)
+    pub lane_forces: bool,
 }
 
 /// Cohesion and adhesion (the pairwise force).
@@ -404,6 +410,7 @@ impl Config {
                 shifting: 0.0,
                 clamp_negative_pressure: false,
                 exact_sums: true,
+                lane_forces: false,
             },
             surface: SurfaceConfig {
                 s_ff,
@@ -535,6 +542,15 @@ impl Config {
             if v > 1.0 {
                 return Err(invalid(format!("{n} must be at most 1 (got {v})")));
             }
+        }
+        if self.sph.lane_forces
+            && (self.sph.kernel != crate::sph::kernel::KernelKind::Quintic
+                || self.surface.profile != crate::sph::pairwise::Profile::Thesis
+                || self.surface.core_ff > 0.0)
+        {
+            return Err(invalid(
+                "sph.lane_forces = true needs the thesis's numerics: sph.kernel = \"quintic\", surface.profile = \"thesis\" and no surface.core_ff",
+            ));
         }
         non_negative("sph.alpha_visc", self.sph.alpha_visc)?;
         in_range("sph.skin", self.sph.skin, 0.0, 1.0)?;
@@ -943,6 +959,19 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("sphere"), "{e}");
+        // the lane form of the forces is the thesis's numerics' only
+        for other in [
+            "sph.kernel=wendland-c2",
+            "surface.profile=tartakovsky",
+            "surface.core_ff=0.3",
+        ] {
+            let sets = ["sph.lane_forces=true".to_string(), other.to_string()];
+            let e = Config::resolve(Some(3), None, &sets)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("sph.lane_forces"), "{other}: {e}");
+        }
+        assert!(Config::resolve(Some(3), None, &["sph.lane_forces=true".into()]).is_ok());
         assert!(Config::resolve(None, None, &[]).is_err());
     }
 

@@ -195,6 +195,7 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         fw_fixed_core: cfg.surface.fw_fixed_core,
         fluid_pressure_floor: cfg.sph.clamp_negative_pressure,
         exact_sums: cfg.sph.exact_sums,
+        lane_forces: cfg.sph.lane_forces,
         skin: cfg.sph.skin,
         dt: cfg.sph.dt,
         adaptive_dt: cfg.sph.adaptive_dt,

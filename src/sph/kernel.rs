@@ -117,6 +117,18 @@ impl<const D: usize> Quintic<D> {
         self.h
     }
 
+    /// 1/h (1/m).
+    #[inline(always)]
+    pub fn inv_h(&self) -> f64 {
+        self.inv_h
+    }
+
+    /// 1/h and the normalisation α (1/m^D) of eq. 3.9, as [`Self::w`] and [`Self::dw_dr`] use
+    /// them (the lane form of the force, [`super::lane_forces`], repeats their operations).
+    pub fn coefficients(&self) -> (f64, f64) {
+        (self.inv_h, self.alpha)
+    }
+
     /// The three truncated powers' bases (3 − 3q)₊, (2 − 3q)₊, (1 − 3q)₊ of eq. 3.9. Clamping
     /// at zero instead of branching on the piece keeps the pair loops free of data-dependent
     /// jumps (a piece beyond its range adds exactly zero, so the values are the same).

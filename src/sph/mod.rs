@@ -5,6 +5,7 @@ pub mod density;
 pub mod eos;
 pub mod integrate;
 pub mod kernel;
+pub mod lane_forces;
 pub mod lanes;
 pub mod momentum;
 pub mod neighbours;

@@ -183,22 +183,24 @@ impl SUnit {
     }
 }
 
+/// The Taylor coefficients of cos x in x², (−1)ᵏ/(2k)! for k = 0..8 ([`cos_half_pi`]).
+pub const COS_HALF_PI_TAYLOR: [f64; 9] = {
+    let mut c = [0.0; 9];
+    let mut k = 0;
+    let mut f = 1.0;
+    while k < 9 {
+        c[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
+        f *= ((2 * k + 1) * (2 * k + 2)) as f64;
+        k += 1;
+    }
+    c
+};
+
 /// cos(πq/2) for q in [0, 1] by its Taylor series in x = πq/2 to x¹⁶ (error below 1e-12),
 /// evaluated in Estrin's scheme: a few times faster than the library cosine in the pair loop.
 #[inline(always)]
 pub fn cos_half_pi(q: f64) -> f64 {
-    // (−1)ᵏ/(2k)! for k = 0..8
-    const C: [f64; 9] = {
-        let mut c = [0.0; 9];
-        let mut k = 0;
-        let mut f = 1.0;
-        while k < 9 {
-            c[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
-            f *= ((2 * k + 1) * (2 * k + 2)) as f64;
-            k += 1;
-        }
-        c
-    };
+    const C: [f64; 9] = COS_HALF_PI_TAYLOR;
     let x = 0.5 * PI * q;
     let y = x * x;
     let y2 = y * y;

@@ -9,6 +9,7 @@ use super::density::{DensityKind, continuity_rate, delta_diffusion, lane_sum};
 use super::eos::Tait;
 use super::integrate;
 use super::kernel::{Kernel, KernelChoice};
+use super::lane_forces::{LaneInputs, LaneTerms};
 use super::momentum::pair_scalar;
 use super::neighbours::{CHUNK, CellGrid, PairList, grow};
 use super::pairwise::{PairProfile, ProfileFn};
@@ -78,6 +79,10 @@ pub struct Params<const D: usize> {
     /// the summation density's kernel sums in list order (`sph.exact_sums`), else in lanes
     /// ([`super::density::lane_sum`])
     pub exact_sums: bool,
+    /// the fluid–fluid forces summed in four lanes with gᵢⱼ evaluated inside the sum
+    /// (`sph.lane_forces`, [`super::lane_forces`]; the thesis's numerics only), else stored
+    /// once per pair and added in list order
+    pub lane_forces: bool,
     /// Verlet skin as a fraction of h (0 = search every step)
     pub skin: f64,
     /// fixed time step, or the upper bound of the adaptive one (s)
@@ -531,7 +536,11 @@ impl<const D: usize> Simulation<D> {
                 self.fluid_grid.rebuild(&self.fluid.pos, hs);
                 self.ff_cand
                     .rebuild(&self.fluid.pos, &self.fluid_grid, hs, true);
-                self.ff_cand.link_mates(&self.fluid_grid);
+                // the mates' slots serve the stored gᵢⱼ; the lane form reads none, and without
+                // them the pair filter records only neighbours and distances
+                if lane_kernel(&self.params).is_none() {
+                    self.ff_cand.link_mates(&self.fluid_grid);
+                }
                 if self.plan.wall {
                     self.fw_cand
                         .rebuild(&self.fluid.pos, &self.wall_grid, hs, false);
@@ -902,6 +911,14 @@ impl<const D: usize> Simulation<D> {
             inv_h,
         });
         let (fw, fluid) = (&self.fw, &self.fluid);
+        // the lane form of the fluid pairs (the thesis's kernel and profile, which the
+        // configuration checks)
+        let lanes = lane_kernel(prm).map(|kernel| LaneTerms {
+            kernel,
+            visc,
+            m,
+            k_ff,
+        });
         // each chunk writes its own part of the list-wide g
         let offsets = cand.offsets();
         grow(&mut self.g, offsets[offsets.len() - 1]);
@@ -918,12 +935,15 @@ impl<const D: usize> Simulation<D> {
             .zip(parts.into_par_iter())
             .enumerate()
             .for_each(|(c, ((sc, ff), g))| {
-                sc.gather::<D, VISC>(c, ff, fluid);
-                super::lanes::wide(|| {
-                    crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
-                });
-                for (&[e, _], &v) in ff.upper().iter().zip(&sc.coef) {
-                    g[ff.cand[e as usize] as usize] = v;
+                // the lane form evaluates the fluid pairs inside its sums instead
+                if lanes.is_none() {
+                    sc.gather::<D, VISC>(c, ff, fluid);
+                    super::lanes::wide(|| {
+                        crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
+                    });
+                    for (&[e, _], &v) in ff.upper().iter().zip(&sc.coef) {
+                        g[ff.cand[e as usize] as usize] = v;
+                    }
                 }
                 if let Some(w) = &wall {
                     w.scalars::<VISC>(sc, c, &fw.chunks[c], fluid);
@@ -931,6 +951,12 @@ impl<const D: usize> Simulation<D> {
             });
         let (scratch, g_all) = (&self.scratch, &self.g);
         let boundary = if self.plan.wall { prm.boundary } else { None };
+        let inputs = LaneInputs {
+            pos,
+            vel: &self.fluid.vel,
+            rho: &self.fluid.rho,
+            p_rho2: &self.fluid.p_rho2,
+        };
         // 1.0 · g is g to the bit, so the full gravity needs no branch of its own
         let gravity = gravity_factor(self.t, prm.t_gravity, prm.gravity_ramp)
             .map(|f| std::array::from_fn(|d| f * prm.gravity[d]));
@@ -944,17 +970,22 @@ impl<const D: usize> Simulation<D> {
                 for (kk, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + kk;
                     let pi = &pos[i];
-                    let mut sum = [0.0; D];
                     let (lo, hi) = (ff.start[kk] as usize, ff.start[kk + 1] as usize);
-                    for e in lo..hi {
-                        if ff.r[e] <= 0.0 {
-                            continue;
+                    *a = if let Some(t) = &lanes {
+                        let (js, rs) = (&ff.j[lo..hi], &ff.r[lo..hi]);
+                        super::lane_forces::sum::<D, VISC, COHESION>(t, i, js, rs, inputs)
+                    } else {
+                        let mut sum = [0.0; D];
+                        for e in lo..hi {
+                            if ff.r[e] <= 0.0 {
+                                continue;
+                            }
+                            let j = ff.j[e] as usize;
+                            let g = g_all[upper[ff.cand[e] as usize] as usize];
+                            axpy(&mut sum, g, &sub(pi, &pos[j]));
                         }
-                        let j = ff.j[e] as usize;
-                        let g = g_all[upper[ff.cand[e] as usize] as usize];
-                        axpy(&mut sum, g, &sub(pi, &pos[j]));
-                    }
-                    *a = sum;
+                        sum
+                    };
                     if let Some(w) = &wall {
                         let fw = &fw.chunks[c];
                         let (lo, hi) = (fw.start[kk] as usize, fw.start[kk + 1] as usize);
@@ -1070,6 +1101,15 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
             }
             axpy(a, g[e], &sub(pi, &self.wall.pos[fw.j[e] as usize]));
         }
+    }
+}
+
+/// The lane form's kernel when `sph.lane_forces` asks for it and the numerics are the thesis's
+/// (quintic kernel, cosine profile: the configuration checks); `None` means the stored form.
+fn lane_kernel<const D: usize>(prm: &Params<D>) -> Option<super::kernel::Quintic<D>> {
+    match (prm.lane_forces, prm.kernel, prm.ff_profile) {
+        (true, KernelChoice::Quintic(kernel), PairProfile::Thesis(_)) => Some(kernel),
+        _ => None,
     }
 }
 

@@ -605,18 +605,46 @@ fn a_simulation_that_panics_is_named_and_the_same_command_resumes_from_the_store
 /// The pair loops compiled for AVX2 ([`dropcal::sph::lanes`]) and for the SSE2 baseline give
 /// the same particles to the bit: 3D at the thesis's numerics (quintic, cosine profile,
 /// artificial viscosity), 2D on the wider-support base (Wendland, repulsive cores, fixed
-/// wall core, laminar viscosity) and 2D with the continuity density and δ-SPH.
+/// wall core, laminar viscosity), 2D with the continuity density and δ-SPH, and the lane form
+/// of the forces (AVX2 registers against its scalar twin) in 3D and 2D.
 #[test]
 fn the_wide_and_the_baseline_pair_loops_give_the_same_bits() {
-    for (name, dim, config, t_end) in [
-        ("3d", "3", "data/hand-3d.toml", "0.002"),
+    for (name, dim, config, t_end, extra) in [
+        (
+            "3d",
+            "3",
+            "data/hand-3d.toml",
+            "0.002",
+            "sph.lane_forces=false",
+        ),
         (
             "2d",
             "2",
             "docs/physics/W3-core-pack-anneal-2d.toml",
             "0.01",
+            "sph.lane_forces=false",
         ),
-        ("2dc", "2", "docs/physics/W3-con-core-2d.toml", "0.005"),
+        (
+            "2dc",
+            "2",
+            "docs/physics/W3-con-core-2d.toml",
+            "0.005",
+            "sph.lane_forces=false",
+        ),
+        (
+            "3dl",
+            "3",
+            "data/hand-3d.toml",
+            "0.002",
+            "sph.lane_forces=true",
+        ),
+        (
+            "2dl",
+            "2",
+            "data/thesis-2d.toml",
+            "0.01",
+            "sph.lane_forces=true",
+        ),
     ] {
         let config = format!("{}/{config}", env!("CARGO_MANIFEST_DIR"));
         let run = |no_avx2: bool| {
@@ -627,6 +655,7 @@ fn the_wide_and_the_baseline_pair_loops_give_the_same_bits() {
                 "simulate", "--dim", dim, "--mass", "10", "--config", &config,
             ])
             .args(["--set", &format!("run.t_end={t_end}"), "--threads", "1"])
+            .args(["--set", extra])
             .arg("--out")
             .arg(&out);
             if no_avx2 {

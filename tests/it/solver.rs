@@ -146,6 +146,12 @@ fn interior_error<const D: usize>(pos: &[[f64; D]], rho: &[f64], h: f64) -> (usi
 
 #[test]
 fn internal_forces_conserve_momentum_without_wall_and_gravity() {
+    for lanes in ["sph.lane_forces=false", "sph.lane_forces=true"] {
+        internal_forces_conserve_momentum(lanes);
+    }
+}
+
+fn internal_forces_conserve_momentum(lanes: &str) {
     let c = cfg(
         2,
         &[
@@ -153,6 +159,7 @@ fn internal_forces_conserve_momentum_without_wall_and_gravity() {
             "run.t_gravity=10.0",
             "sph.alpha_visc=0.5",
             "sph.beta_visc=0.5",
+            lanes,
         ],
     );
     let (mut sim, _) = run::setup::<2>(&c).unwrap();
@@ -170,7 +177,7 @@ fn internal_forces_conserve_momentum_without_wall_and_gravity() {
         for (d, pd) in p.iter().enumerate() {
             assert!(
                 pd.abs() < 1e-11 * scale * sim.fluid.len() as f64,
-                "axis {d}: Σv = {pd}"
+                "{lanes}, axis {d}: Σv = {pd}"
             );
         }
     }
@@ -214,6 +221,73 @@ fn results_do_not_depend_on_thread_count_or_repetition() {
     let p1 = final_positions(1, &packed);
     assert_eq!(p1, final_positions(2, &packed), "packed: 1 vs 2 threads");
     assert_ne!(p1, a, "the packed start is another start");
+    // the lane sums of the forces: each particle's sum is its own, whatever the chunking
+    let l1 = final_positions(1, &["sph.lane_forces=true"]);
+    assert_eq!(
+        l1,
+        final_positions(2, &["sph.lane_forces=true"]),
+        "lanes: 1 vs 2 threads"
+    );
+    assert_ne!(l1, a, "the lane sums round differently");
+}
+
+#[test]
+fn lane_forces_are_the_stored_pair_forces_up_to_rounding() {
+    // 3D 10 mg at the thesis's numerics (viscosity, cohesion and adhesion), after a warm-up
+    for dim3 in [false, true] {
+        let sets = |lanes: bool| {
+            let mut s = vec![format!("sph.lane_forces={lanes}")];
+            s.push("scene.mass_mg=10.0".into());
+            s
+        };
+        let worst = if dim3 {
+            let run = |lanes| {
+                let c = Config::resolve(Some(3), None, &sets(lanes)).unwrap();
+                let (mut sim, _) = run::setup::<3>(&c).unwrap();
+                for _ in 0..30 {
+                    sim.step().unwrap();
+                }
+                sim.fluid
+                    .acc
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .collect::<Vec<f64>>()
+            };
+            relative_gap(&run(false), &run(true))
+        } else {
+            let run = |lanes| {
+                let c = Config::resolve(Some(2), None, &sets(lanes)).unwrap();
+                let (mut sim, _) = run::setup::<2>(&c).unwrap();
+                for _ in 0..30 {
+                    sim.step().unwrap();
+                }
+                sim.fluid
+                    .acc
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .collect::<Vec<f64>>()
+            };
+            relative_gap(&run(false), &run(true))
+        };
+        // 30 steps of round-off differences, against the largest acceleration
+        assert!(worst > 0.0, "dim3 {dim3}: the lanes round differently");
+        assert!(
+            worst < 1e-12,
+            "dim3 {dim3}: lane forces off by {worst:e} of the largest"
+        );
+    }
+}
+
+/// max |aᵢ − bᵢ| / max |aᵢ|
+fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let gap = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    gap / scale
 }
 
 #[test]
