@@ -233,51 +233,45 @@ fn results_do_not_depend_on_thread_count_or_repetition() {
 
 #[test]
 fn lane_forces_are_the_stored_pair_forces_up_to_rounding() {
-    // 3D 10 mg at the thesis's numerics (viscosity, cohesion and adhesion), after a warm-up
-    for dim3 in [false, true] {
-        let sets = |lanes: bool| {
-            let mut s = vec![format!("sph.lane_forces={lanes}")];
-            s.push("scene.mass_mg=10.0".into());
-            s
-        };
-        let worst = if dim3 {
-            let run = |lanes| {
-                let c = Config::resolve(Some(3), None, &sets(lanes)).unwrap();
-                let (mut sim, _) = run::setup::<3>(&c).unwrap();
-                for _ in 0..30 {
-                    sim.step().unwrap();
-                }
-                sim.fluid
-                    .acc
-                    .iter()
-                    .flatten()
-                    .copied()
-                    .collect::<Vec<f64>>()
-            };
-            relative_gap(&run(false), &run(true))
-        } else {
-            let run = |lanes| {
-                let c = Config::resolve(Some(2), None, &sets(lanes)).unwrap();
-                let (mut sim, _) = run::setup::<2>(&c).unwrap();
-                for _ in 0..30 {
-                    sim.step().unwrap();
-                }
-                sim.fluid
-                    .acc
-                    .iter()
-                    .flatten()
-                    .copied()
-                    .collect::<Vec<f64>>()
-            };
-            relative_gap(&run(false), &run(true))
-        };
-        // 30 steps of round-off differences, against the largest acceleration
-        assert!(worst > 0.0, "dim3 {dim3}: the lanes round differently");
+    // 10 mg at the thesis's numerics (viscosity, cohesion and adhesion), after 30 steps of
+    // round-off differences, against the largest acceleration
+    for (dim, worst) in [
+        (
+            2,
+            relative_gap(
+                &accelerations_after::<2>(false),
+                &accelerations_after::<2>(true),
+            ),
+        ),
+        (
+            3,
+            relative_gap(
+                &accelerations_after::<3>(false),
+                &accelerations_after::<3>(true),
+            ),
+        ),
+    ] {
+        assert!(worst > 0.0, "{dim}D: the lanes round differently");
         assert!(
             worst < 1e-12,
-            "dim3 {dim3}: lane forces off by {worst:e} of the largest"
+            "{dim}D: lane forces off by {worst:e} of the largest"
         );
     }
+}
+
+/// Every acceleration component of the default 10 mg scene after 30 steps, with the lane form of
+/// the forces or the stored one.
+fn accelerations_after<const D: usize>(lanes: bool) -> Vec<f64> {
+    let sets = [
+        format!("sph.lane_forces={lanes}"),
+        "scene.mass_mg=10.0".into(),
+    ];
+    let c = Config::resolve(Some(D), None, &sets).unwrap();
+    let (mut sim, _) = run::setup::<D>(&c).unwrap();
+    for _ in 0..30 {
+        sim.step().unwrap();
+    }
+    sim.fluid.acc.iter().flatten().copied().collect()
 }
 
 /// max |aᵢ − bᵢ| / max |aᵢ|
