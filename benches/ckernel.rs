@@ -278,13 +278,13 @@ fn main() {
             ck.push(rc);
             ratio.push(rl / rc);
         }
+        let lo = ratio.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ratio.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         println!(
-            "  median: library {:.3} M/s, C kernel {:.3} M/s, library/C {:.3} (range {:.3}–{:.3})",
+            "  median: library {:.3} M/s, C kernel {:.3} M/s, library/C {:.3} (range {lo:.3}–{hi:.3})",
             median(&mut lib),
             median(&mut ck),
             median(&mut ratio),
-            ratio[0],
-            ratio[ratio.len() - 1]
         );
     }
 }

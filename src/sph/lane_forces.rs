@@ -17,7 +17,7 @@
 
 use super::kernel::Quintic;
 use super::momentum::pair_scalar;
-use super::pairwise::cos_half_pi;
+use super::pairwise::{ProfileFn, ThesisCos};
 use super::vector::{Vector, dot, sub};
 use super::viscosity::Monaghan;
 
@@ -76,8 +76,7 @@ fn lane_g<const D: usize, const VISC: bool, const COHESION: bool>(
         c += t.visc.pi_of_sum(dot(vij, rij), r * r, rho_sum);
     }
     let pair = if COHESION {
-        let q = r * t.kernel.inv_h();
-        t.k_ff * if q > 1.0 { 0.0 } else { cos_half_pi(q) }
+        t.k_ff * ThesisCos.f(r * t.kernel.inv_h())
     } else {
         0.0
     };
