@@ -2,8 +2,9 @@
 //! built here with `cc -O3 -march=native -ffast-math -fopenmp-simd`), one thread each, alternating, on the
 //! same state: issue 18's "twice the tuned C kernel per core".
 //!
-//! `cargo bench --bench ckernel [-- MASS_MG ... [--steps N] [--rounds R]]` (default: 10 and
-//! 30 mg of `data/hand-3d.toml`, 2,000 steps, 5 rounds; a filter that is not part of the name
+//! `cargo bench --bench ckernel [-- MASS_MG ... [--steps N] [--rounds R] [--lane-forces]]`
+//! (default: 10 and 30 mg of `data/hand-3d.toml`, 2,000 steps, 5 rounds, the library's stored
+//! form of the forces; `--lane-forces` times `sph.lane_forces = true` instead; a filter that is not part of the name
 //! `ckernel`, as `cargo bench -- FILTER` passes to every bench, skips it). For each mass: the scene after a
 //! 200-step warm-up is dumped; both advance 20 steps from it and must agree (positions to
 //! 1e-10 m, accelerations to 1e-6 of the largest: the same formulation, up to the C kernel's
@@ -27,16 +28,19 @@ use std::time::Instant;
 const WARM_UP: usize = 200;
 const CHECK_STEPS: usize = 20;
 
-fn config(mass: f64) -> Config {
+fn config(mass: f64, lane_forces: bool) -> Config {
     let hand = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hand-3d.toml"));
-    let sets = vec![format!("scene.mass_mg={mass:?}")];
+    let sets = vec![
+        format!("scene.mass_mg={mass:?}"),
+        format!("sph.lane_forces={lane_forces}"),
+    ];
     Config::resolve(Some(3), Some(hand), &sets).expect("valid bench config")
 }
 
 /// The scene of `mass` after the warm-up, stepped on a one-thread pool.
-fn warmed(pool: &rayon::ThreadPool, mass: f64) -> Simulation<3> {
+fn warmed(pool: &rayon::ThreadPool, mass: f64, lane_forces: bool) -> Simulation<3> {
     pool.install(|| {
-        let (mut sim, _) = run::setup::<3>(&config(mass)).expect("scene builds");
+        let (mut sim, _) = run::setup::<3>(&config(mass, lane_forces)).expect("scene builds");
         for _ in 0..WARM_UP {
             sim.step().expect("stable warm-up");
         }
@@ -179,7 +183,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn main() {
     let mut masses = Vec::new();
-    let (mut steps, mut rounds) = (2000usize, 5usize);
+    let (mut steps, mut rounds, mut lane_forces) = (2000usize, 5usize, false);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -190,6 +194,7 @@ fn main() {
                     .and_then(|s| s.parse().ok())
                     .expect("--rounds R")
             }
+            "--lane-forces" => lane_forces = true,
             "--bench" => {}
             m => match m.parse::<f64>() {
                 Ok(mass) if mass > 0.0 => masses.push(mass),
@@ -200,7 +205,7 @@ fn main() {
                     return;
                 }
                 _ => panic!(
-                    "unknown option {m:?}: the options are masses in mg, --steps N, --rounds R"
+                    "unknown option {m:?}: the options are masses in mg, --steps N, --rounds R, --lane-forces"
                 ),
             },
         }
@@ -214,9 +219,12 @@ fn main() {
         .num_threads(1)
         .build()
         .unwrap();
-    println!("library against the C kernel, one thread, {steps} steps a round, {rounds} rounds");
+    let form = if lane_forces { "lane" } else { "stored" };
+    println!(
+        "library ({form} forces) against the C kernel, one thread, {steps} steps a round, {rounds} rounds"
+    );
     for mass in masses {
-        let mut sim = warmed(&pool, mass);
+        let mut sim = warmed(&pool, mass, lane_forces);
         let n = sim.fluid.len();
         let path = dir.join(format!("ckernel-{mass}mg.txt"));
         std::fs::write(&path, dump(&sim)).expect("dump written");
@@ -259,7 +267,7 @@ fn main() {
         let (mut lib, mut ck, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
         for round in 1..=rounds {
             let c_secs = run_kernel(&exe, &path, steps, None);
-            let mut s = warmed(&pool, mass);
+            let mut s = warmed(&pool, mass, lane_forces);
             let t = Instant::now();
             pool.install(|| {
                 for _ in 0..steps {

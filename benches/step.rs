@@ -117,7 +117,8 @@ fn savings(c: &mut Criterion) {
 }
 
 /// The numerics of docs/physics.md on one thread, 3D 10 mg: a step per fluid particle, and
-/// the density and force passes per pair (the wider supports' pair counts are printed).
+/// the pair filter, the density and the force passes per pair (the wider supports' pair counts
+/// are printed).
 fn numerics(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let pool = rayon::ThreadPoolBuilder::new()
@@ -187,7 +188,11 @@ fn numerics(c: &mut Criterion) {
             })
         });
         g.throughput(Throughput::Elements((ff + fw) as u64));
-        for (pname, phase) in [("density", Phase::Density), ("forces", Phase::Forces)] {
+        for (pname, phase) in [
+            ("pairs", Phase::Pairs),
+            ("density", Phase::Density),
+            ("forces", Phase::Forces),
+        ] {
             g.bench_function(pname, |b| {
                 b.iter_custom(|iters| pool.install(|| timed(iters, || sim.run_phase(phase))))
             });

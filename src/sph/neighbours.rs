@@ -324,9 +324,6 @@ impl PairList {
             .zip(qpos.par_chunks(CHUNK))
             .enumerate()
             .for_each(|(c, ((out, cc), qs))| {
-                // Every candidate is written and the end advanced only when it is kept: about
-                // a quarter of the candidates lie outside h, a branch on that would be
-                // mispredicted as often.
                 let symmetric = !cc.upper_slot.is_empty();
                 let len = cc.j.len();
                 out.start.clear();
@@ -338,26 +335,10 @@ impl PairList {
                     if out.up.len() < len {
                         out.up.resize(len, [0; 2]);
                     }
+                    out.n_up = filter_chunk::<D, true>(out, cc, c, qs, ppos, h2);
+                } else {
+                    out.n_up = filter_chunk::<D, false>(out, cc, c, qs, ppos, h2);
                 }
-                let (mut n, mut nu) = (0, 0);
-                for (k, p) in qs.iter().enumerate() {
-                    let i = (c * CHUNK + k) as u32;
-                    let a = cc.start[k] as usize;
-                    for (e, &j) in cc.j[a..cc.start[k + 1] as usize].iter().enumerate() {
-                        let r2 = norm2(&sub(p, &ppos[j as usize]));
-                        let keep = r2 < h2;
-                        out.j[n] = j;
-                        out.r[n] = r2.sqrt();
-                        if symmetric {
-                            out.cand[n] = (a + e) as u32;
-                            out.up[nu] = [n as u32, k as u32];
-                            nu += usize::from(keep & (j > i));
-                        }
-                        n += usize::from(keep);
-                    }
-                    out.start.push(n as u32);
-                }
-                out.n_up = nu;
             });
     }
 
@@ -428,6 +409,49 @@ impl PairList {
     pub fn of(&self, i: usize) -> (&[u32], &[f64]) {
         self.chunks[i / CHUNK].of(i % CHUNK)
     }
+}
+
+/// One chunk of [`PairList::filter_from`]: its pairs within √`h2` into `out` (whose buffers
+/// hold the candidates' length), and with `SYMMETRIC` each pair's candidate slot and the j > i
+/// pairs; returns the number of j > i pairs. Every candidate is written and the end advanced
+/// only when it is kept: about a quarter of the candidates lie outside h, and a branch on that
+/// would be mispredicted as often. The outputs are local slices, so the loop keeps their
+/// pointers in registers instead of reloading them from `out` after every store.
+#[inline(always)]
+fn filter_chunk<const D: usize, const SYMMETRIC: bool>(
+    out: &mut PairChunk,
+    cc: &PairChunk,
+    c: usize,
+    qs: &[Vector<D>],
+    ppos: &[Vector<D>],
+    h2: f64,
+) -> usize {
+    let len = cc.j.len();
+    let (oj, or) = (&mut out.j[..len], &mut out.r[..len]);
+    let (ocand, oup): (&mut [u32], &mut [[u32; 2]]) = if SYMMETRIC {
+        (&mut out.cand[..len], &mut out.up[..len])
+    } else {
+        (&mut [], &mut [])
+    };
+    let (mut n, mut nu) = (0, 0);
+    for (k, p) in qs.iter().enumerate() {
+        let i = (c * CHUNK + k) as u32;
+        let a = cc.start[k] as usize;
+        for (e, &j) in cc.j[a..cc.start[k + 1] as usize].iter().enumerate() {
+            let r2 = norm2(&sub(p, &ppos[j as usize]));
+            let keep = r2 < h2;
+            oj[n] = j;
+            or[n] = r2.sqrt();
+            if SYMMETRIC {
+                ocand[n] = (a + e) as u32;
+                oup[nu] = [n as u32, k as u32];
+                nu += usize::from(keep & (j > i));
+            }
+            n += usize::from(keep);
+        }
+        out.start.push(n as u32);
+    }
+    nu
 }
 
 /// Make `v` at least `len` long, keeping what it holds.
