@@ -6,10 +6,23 @@
 # loop's wall time), then whether the two builds' final particle files are identical.
 # The ensemble lines run two one-thread simulations at once (seeds 1 and 2) and divide the
 # fluid-particle-steps of both by the wall time of the pair.
+# Two forms of one build instead of two builds: OLD=./target/release/dropcal and
+# NEW_SET="sph.lane_forces=true" (a --set added to the new side's runs; OLD_SET likewise), with
+# SCENES naming the scenes to run (default all; the Wendland scenes reject the lane form).
 set -u
 NEW=./target/release/dropcal
+SCENES=${SCENES:-3d-10mg 3d-30mg 2d-10mg 2d-10mg-w3 3d-10mg-w3}
+OLD_SET=${OLD_SET:-}
+NEW_SET=${NEW_SET:-}
+wanted() { [[ " $SCENES " == *" $1 "* ]]; }
+extra() { # label: the --set of that side, if any
+  local set=$OLD_SET; [ "$1" = new ] && set=$NEW_SET
+  [ -n "$set" ] && echo "--set $set"
+}
 one() { # bin label name dim mass t_end threads extra...
   local bin=$1 label=$2 name=$3 dim=$4 mass=$5 tend=$6 th=$7; shift 7
+  wanted $name || return 0
+  set -- "$@" $(extra $label)
   local out=$TMP/tp-$label-$name-$th
   $bin simulate --dim $dim --mass $mass "$@" --set run.t_end=$tend --threads $th --out $out >/dev/null 2>&1
   python3 - "$out/summary.json" "$label" "$name" "$th" <<'PY'
@@ -21,6 +34,8 @@ PY
 }
 pair() { # bin label name dim mass t_end extra...: two one-thread runs at once
   local bin=$1 label=$2 name=$3 dim=$4 mass=$5 tend=$6; shift 6
+  wanted $name || return 0
+  set -- "$@" $(extra $label)
   local t0=$(date +%s.%N)
   for s in 1 2; do
     $bin simulate --dim $dim --mass $mass "$@" --set run.t_end=$tend --set scene.seed=$s --threads 1 \
@@ -54,13 +69,14 @@ for rep in 1 2; do
     pair $bin $label 3d-30mg 3 30 0.02 $H3
   done
 done
-for s in 3d-10mg 3d-30mg 2d-10mg 2d-10mg-w3 3d-10mg-w3; do
+for s in $SCENES; do
   for th in 1 2; do
     cmp -s $TMP/tp-old-$s-$th/particles_final.csv $TMP/tp-new-$s-$th/particles_final.csv \
       && echo "final state $s, $th threads: identical" || echo "final state $s, $th threads: DIFFERENT"
   done
 done
 for s in 3d-10mg-ens1 3d-10mg-ens2 3d-30mg-ens1 3d-30mg-ens2; do
+  wanted ${s%-ens?} || continue
   cmp -s $TMP/tp-old-$s/particles_final.csv $TMP/tp-new-$s/particles_final.csv \
     && echo "final state $s: identical" || echo "final state $s: DIFFERENT"
 done
