@@ -35,57 +35,6 @@ pub fn deformation<const D: usize>(pos: &[Vector<D>]) -> f64 {
     (m[D - 1] - others) / tr
 }
 
-/// Damped oscillation of a signal sampled at `t`: the angular frequency ω_d from the mean
-/// spacing of the zero crossings of (signal − its mean over the second half) and the decay
-/// rate γ from the logarithmic decrement of the successive extrema between crossings.
-pub fn oscillation(t: &[f64], y: &[f64]) -> Option<(f64, f64, usize)> {
-    let n = y.len();
-    if n < 8 {
-        return None;
-    }
-    let base = y[n / 2..].iter().sum::<f64>() / (n - n / 2) as f64;
-    let z: Vec<f64> = y.iter().map(|v| v - base).collect();
-    let mut crossings = Vec::new();
-    for i in 1..n {
-        if z[i - 1] == 0.0 || z[i - 1].signum() != z[i].signum() {
-            let f = z[i - 1] / (z[i - 1] - z[i]);
-            crossings.push(t[i - 1] + f * (t[i] - t[i - 1]));
-        }
-    }
-    // extrema between successive crossings; once they fall below a tenth of the largest, the
-    // offset of the baseline dominates the crossings, so the rest is dropped
-    let mut ext: Vec<(f64, f64)> = Vec::new();
-    for w in crossings.windows(2) {
-        let best = (0..n)
-            .filter(|&i| t[i] > w[0] && t[i] < w[1])
-            .max_by(|&a, &b| z[a].abs().total_cmp(&z[b].abs()));
-        if let Some(i) = best {
-            ext.push((t[i], z[i].abs()));
-        }
-    }
-    let top = ext.iter().map(|e| e.1).fold(0.0, f64::max);
-    let keep = ext.iter().take_while(|e| e.1 >= 0.1 * top).count();
-    ext.truncate(keep);
-    crossings.truncate(keep + 1);
-    if crossings.len() < 3 {
-        return None;
-    }
-    let half = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-    let omega = std::f64::consts::PI / half;
-    let logs: Vec<(f64, f64)> = ext
-        .iter()
-        .filter(|e| e.1 > 0.0)
-        .map(|e| (e.0, e.1.ln()))
-        .collect();
-    let gamma = if logs.len() >= 2 {
-        let (x, y): (Vec<f64>, Vec<f64>) = logs.iter().copied().unzip();
-        fit_line(&x, &y).map(|f| -f.1).unwrap_or(0.0).max(0.0)
-    } else {
-        0.0
-    };
-    Some((omega, gamma, crossings.len()))
-}
-
 /// One free drop: its radius and time-averaged centre pressures.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FreeDrop {

@@ -22,9 +22,10 @@
 //!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface
 //!   tension as the excess of that energy over its bulk's per unit area: σ_E, from one drop.
 //! - **Rayleigh oscillation** ([`rayleigh`]): a free drop, relaxed past an agitated start if it
-//!   has one, is given the l = 2 potential flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); its
-//!   deformation oscillates at ω_d with decay rate γ, and ω₀ = √(ω_d² + γ²) is compared with
-//!   ω₀² = 8σ/(ρR³) (3D) or 6σ/(ρR³) (2D).
+//!   has one, is given the l = 2 potential flow v = ε(−x/2, −y/2, z) (2D: ε(−x, z)); a damped
+//!   cosine fitted to its deformation ([`damped_fit`]) gives ω_d and the decay rate γ, and
+//!   ω₀ = √(ω_d² + γ²) is compared with ω₀² = 8σ/(ρR³) (3D) or 6σ/(ρR³) (2D), σ the liquid's
+//!   tension ([`liquid_sigma`]: the energy route's where there is one).
 //! - **Equilibrium angle** ([`equilibrium`]): a drop on a uniformly wetted wall (s_fn = s_fw)
 //!   without gravity settles at the angle of Young's law with mean-field tensions,
 //!   cos θ = 2 n_w s_fw / (n_f s_ff) − 1 (the wall lattice has the fluid's spacing: n_w = n_f).
@@ -32,7 +33,7 @@
 //!   relation cos θ(a) = cos θ∞ − λ/a ([`size_limits`]), and both are judged.
 //! - **Retention and density** ([`retention`]): a droplet held on the wall under gravity obeys
 //!   ρgA = σ(cos θR − cos θA) per unit depth in 2D and Furmidge's m g = k σ w (cos θR − cos θA)
-//!   in 3D (w the contact width; published k ≈ 1–1.6); its interior density should be within 1 %
+//!   in 3D (w the contact width; published k ≈ 1–1.6; σ as for Rayleigh); its interior density should be within 1 %
 //!   of ρ₀ (weakly compressible) and its Mach number small.
 
 use crate::config::Config;
@@ -147,6 +148,19 @@ pub struct Validation {
 /// Water's surface tension at 20 °C (N/m).
 pub const WATER_SIGMA: f64 = 0.072;
 
+/// The liquid's tension the dynamic checks (Rayleigh, retention) use, with the second
+/// estimate shown beside it: the energy route's σ_E where a free drop gave one — the tension
+/// with which Young's relation predicts the drops' equilibrium angles (docs/physics.md,
+/// findings 15 and 16) — else the mechanical Laplace fit's σ_mech, whose pressures carry the
+/// skin's compression (r² 0.5–0.6 on the wider-support bases).
+pub fn liquid_sigma(lap: &Laplace) -> ((f64, &'static str), Option<(f64, &'static str)>) {
+    if lap.sigma_energy.is_finite() && lap.sigma_energy > 0.0 {
+        ((lap.sigma_energy, "σ_E"), Some((lap.sigma_mech, "σ_mech")))
+    } else {
+        ((lap.sigma_mech, "σ_mech"), None)
+    }
+}
+
 /// Run every check of `plan` on the parameter set `base`: each check's runs (in its own file),
 /// then its rows of the table.
 pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
@@ -158,19 +172,21 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         &laplace_masses(base, &plan.laplace_masses),
         base.sph.nu_start_until_s + plan.laplace_t,
     )?;
-    let sigma = lap.sigma_mech;
+    let (sigma, other) = liquid_sigma(&lap);
     let mut checks = laplace_checks(&lap, dim);
-    // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick
+    // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick, and is
+    // followed for three periods of the frequency the liquid's tension predicts
     let ray = rayleigh(
         base,
         plan.rayleigh_mass,
         plan.rayleigh_relax.max(base.sph.nu_start_until_s),
         plan.rayleigh_obs,
         0.05 * rayleigh_omega(dim, lap.sigma_kb.max(1e-6), rho0, 1.3e-3),
+        sigma.0.max(0.0),
     )
     .ok();
     if let Some(r) = &ray {
-        checks.push(rayleigh_check(r, sigma, rho0, dim));
+        checks.push(rayleigh_check(r, sigma, other, rho0, dim));
     }
     let eq = equilibrium_sizes(
         base,
@@ -188,7 +204,7 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
     }
     let ret = retention(base, plan.retention_mass).ok();
     if let Some(r) = &ret {
-        checks.extend(retention_checks(r, sigma, dim));
+        checks.extend(retention_checks(r, sigma, other, dim));
     }
     Ok(Validation {
         dim,
@@ -284,10 +300,40 @@ mod tests {
             .iter()
             .map(|t| 0.02 + 0.1 * (-g * t).exp() * (w * t).cos())
             .collect();
-        let (wd, gm, n) = oscillation(&t, &y).unwrap();
-        assert!(n >= 4, "{n}");
-        assert!((wd / w - 1.0).abs() < 0.03, "{wd}");
-        assert!((gm / g - 1.0).abs() < 0.15, "{gm}");
+        let f = damped_fit(&t, &y).unwrap();
+        assert!(f.periods > 4.0, "{f:?}");
+        assert!((f.omega / w - 1.0).abs() < 1e-4, "{f:?}");
+        assert!((f.gamma / g - 1.0).abs() < 1e-3, "{f:?}");
+        assert!((f.offset - 0.02).abs() < 1e-5 && f.rel_rms < 1e-4, "{f:?}");
+    }
+
+    #[test]
+    fn a_fit_reads_one_and_a_half_periods_with_an_offset_and_noise() {
+        // 1.4 periods from a phase of 1 rad with an offset a third of the amplitude, and a
+        // deterministic noise of 5 % of it: zero crossings of the second half's mean found
+        // two here, the fit reads ω within 0.5 % (measured 0.08 %)
+        let (w, g) = (250.0, 15.0);
+        let t: Vec<f64> = (0..201).map(|i| i as f64 * 0.035 / 200.0).collect();
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                -0.02
+                    + 0.06 * (-g * t).exp() * (w * t - 1.0).cos()
+                    + 0.003 * (2.0 * rng.uniform() - 1.0)
+            })
+            .collect();
+        let f = damped_fit(&t, &y).unwrap();
+        assert!((f.periods - 1.39).abs() < 0.05, "{f:?}");
+        assert!((f.omega / w - 1.0).abs() < 5e-3, "{f:?}");
+        assert!((f.gamma / g - 1.0).abs() < 0.1, "{f:?}");
+        assert!((f.offset + 0.02).abs() < 5e-4, "{f:?}");
+        // the noise's own rms: 0.003/√3 over the amplitude 0.06 = 0.029
+        assert!(f.rel_rms < 0.035, "{f:?}");
+        // a monotone creep is no oscillation: far less than a period (measured 0.04)
+        let creep: Vec<f64> = t.iter().map(|t| 0.05 * (1.0 - (-60.0 * t).exp())).collect();
+        let c = damped_fit(&t, &creep);
+        assert!(c.is_none_or(|c| c.periods < 0.25), "{c:?}");
     }
 
     #[test]

@@ -11,23 +11,144 @@ pub struct Rayleigh {
     pub omega_d: f64,
     pub gamma: f64,
     pub omega0: f64,
-    pub zero_crossings: usize,
+    /// the damped cosine fitted to the deformation (none when the series holds no oscillation)
+    pub fit: Option<DampedFit>,
     /// deformation samples (t s, value)
     pub series: Vec<(f64, f64)>,
 }
 
+/// A damped cosine y = b + e^(−γt) (A cos ωt + B sin ωt), t from the first sample, fitted to
+/// a series by least squares: linear in (b, A, B), searched in (ω, γ).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct DampedFit {
+    /// angular frequency ω_d and decay rate γ (1/s)
+    pub omega: f64,
+    pub gamma: f64,
+    pub offset: f64,
+    /// √(A² + B²): the amplitude at the first sample
+    pub amplitude: f64,
+    /// the residual's rms over the amplitude: small for a damped oscillation
+    pub rel_rms: f64,
+    /// how many periods 2π/ω the series spans
+    pub periods: f64,
+}
+
+/// The residual sum of squares and (b, A, B) of the best damped cosine with `omega`, `gamma`.
+fn damped_linear(t: &[f64], y: &[f64], omega: f64, gamma: f64) -> Option<(f64, [f64; 3])> {
+    let basis = |t: f64| {
+        let e = (-gamma * t).exp();
+        [1.0, e * (omega * t).cos(), e * (omega * t).sin()]
+    };
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut v = nalgebra::Vector3::<f64>::zeros();
+    for (&ti, &yi) in t.iter().zip(y) {
+        let x = basis(ti);
+        for a in 0..3 {
+            v[a] += x[a] * yi;
+            for b in 0..3 {
+                m[(a, b)] += x[a] * x[b];
+            }
+        }
+    }
+    let c = m.lu().solve(&v)?;
+    let rss = t
+        .iter()
+        .zip(y)
+        .map(|(&ti, &yi)| {
+            let x = basis(ti);
+            (yi - c[0] * x[0] - c[1] * x[1] - c[2] * x[2]).powi(2)
+        })
+        .sum::<f64>();
+    rss.is_finite().then_some((rss, [c[0], c[1], c[2]]))
+}
+
+/// Fit a damped cosine to `y` sampled at `t` (at least 8 samples): a grid over ω from a
+/// quarter period to eight samples per period (log-spaced) and γ from 0 to 8 per span, then a
+/// pattern search around the best. A fit, unlike zero crossings, reads a frequency from one
+/// or two periods and does not depend on guessing the baseline.
+pub fn damped_fit(t: &[f64], y: &[f64]) -> Option<DampedFit> {
+    let n = t.len().min(y.len());
+    if n < 8 {
+        return None;
+    }
+    let t0 = t[0];
+    let tr: Vec<f64> = t[..n].iter().map(|v| v - t0).collect();
+    let y = &y[..n];
+    let span = tr[n - 1];
+    if span <= 0.0 {
+        return None;
+    }
+    let pi = std::f64::consts::PI;
+    let (w_lo, w_hi) = (pi / (2.0 * span), 2.0 * pi * (n - 1) as f64 / (8.0 * span));
+    let rss = |lw: f64, g: f64| damped_linear(&tr, y, lw.exp(), g.max(0.0)).map(|r| r.0);
+    let mut best = (f64::INFINITY, w_lo.ln(), 0.0);
+    let (nw, ng) = (160, 33);
+    for i in 0..nw {
+        let lw = w_lo.ln() + (w_hi / w_lo).ln() * i as f64 / (nw - 1) as f64;
+        for j in 0..ng {
+            let g = 8.0 / span * j as f64 / (ng - 1) as f64;
+            if let Some(r) = rss(lw, g)
+                && r < best.0
+            {
+                best = (r, lw, g);
+            }
+        }
+    }
+    if !best.0.is_finite() {
+        return None;
+    }
+    let (mut dlw, mut dg) = (
+        (w_hi / w_lo).ln() / (nw - 1) as f64,
+        8.0 / span / (ng - 1) as f64,
+    );
+    for _ in 0..60 {
+        let mut moved = false;
+        for (a, b) in [(dlw, 0.0), (-dlw, 0.0), (0.0, dg), (0.0, -dg)] {
+            let (lw, g) = (best.1 + a, (best.2 + b).max(0.0));
+            if let Some(r) = rss(lw, g)
+                && r < best.0
+            {
+                best = (r, lw, g);
+                moved = true;
+            }
+        }
+        if !moved {
+            dlw *= 0.5;
+            dg *= 0.5;
+        }
+    }
+    let (omega, gamma) = (best.1.exp(), best.2.max(0.0));
+    let (rss, c) = damped_linear(&tr, y, omega, gamma)?;
+    let amplitude = c[1].hypot(c[2]);
+    Some(DampedFit {
+        omega,
+        gamma,
+        offset: c[0],
+        amplitude,
+        rel_rms: (rss / n as f64).sqrt() / amplitude,
+        periods: omega * span / (2.0 * pi),
+    })
+}
+
+/// The fewest periods a series must span, and the largest residual it may leave, for its fit
+/// to count as an oscillation.
+pub const RAYLEIGH_MIN_PERIODS: f64 = 1.0;
+pub const RAYLEIGH_MAX_REL_RMS: f64 = 0.25;
+
 /// Relax a free drop for `t_relax`, kick it with the l = 2 flow of rate `eps` (1/s) and follow
-/// its deformation for `t_obs`.
+/// its deformation for `t_obs`, or for three periods of the frequency `sigma_guess` (N/m)
+/// predicts if that is longer (0: `t_obs` alone).
 pub fn rayleigh(
     base: &Config,
     mass_mg: f64,
     t_relax: f64,
     t_obs: f64,
     eps: f64,
+    sigma_guess: f64,
 ) -> Result<Rayleigh, String> {
     match base.scene.dim {
-        2 => rayleigh_d::<2>(base, mass_mg, t_relax, t_obs, eps),
-        _ => rayleigh_d::<3>(base, mass_mg, t_relax, t_obs, eps),
+        2 => rayleigh_d::<2>(base, mass_mg, t_relax, t_obs, eps, sigma_guess),
+        _ => rayleigh_d::<3>(base, mass_mg, t_relax, t_obs, eps, sigma_guess),
     }
 }
 
@@ -37,10 +158,18 @@ fn rayleigh_d<const D: usize>(
     t_relax: f64,
     t_obs: f64,
     eps: f64,
+    sigma_guess: f64,
 ) -> Result<Rayleigh, String> {
+    // the run's own loop below stops it, so its t_end is only the record's
     let cfg = free_config(base, mass_mg, t_relax + t_obs);
     let (mut sim, _) = run::setup::<D>(&cfg).map_err(|e| e.to_string())?;
     let r_eq = equivalent_radius(D, sim.fluid.len(), &cfg);
+    let t_obs = if sigma_guess > 0.0 {
+        let w = rayleigh_omega(D, sigma_guess, cfg.fluid.rho0, r_eq);
+        t_obs.max(3.0 * 2.0 * std::f64::consts::PI / w)
+    } else {
+        t_obs
+    };
     let step_to = |sim: &mut Simulation<D>, t: f64| -> Result<(), String> {
         while sim.time() < t - 1e-6 * cfg.sph.dt {
             sim.step().map_err(|e| e.to_string())?;
@@ -72,14 +201,20 @@ fn rayleigh_d<const D: usize>(
         }
     }
     let (t, y): (Vec<f64>, Vec<f64>) = series.iter().copied().unzip();
-    let (omega_d, gamma, zc) = oscillation(&t, &y).unwrap_or((f64::NAN, f64::NAN, 0));
+    let fit = damped_fit(&t, &y);
+    let (omega_d, gamma) = match fit {
+        Some(f) if f.periods >= RAYLEIGH_MIN_PERIODS && f.rel_rms <= RAYLEIGH_MAX_REL_RMS => {
+            (f.omega, f.gamma)
+        }
+        _ => (f64::NAN, f64::NAN),
+    };
     Ok(Rayleigh {
         mass_mg,
         radius_m: r_eq,
         omega_d,
         gamma,
         omega0: (omega_d * omega_d + gamma * gamma).sqrt(),
-        zero_crossings: zc,
+        fit,
         series,
     })
 }
@@ -90,12 +225,45 @@ pub fn rayleigh_omega(dim: usize, sigma: f64, rho: f64, r: f64) -> f64 {
     (k * sigma / (rho * r.powi(3))).sqrt()
 }
 
-/// The Rayleigh check's row: the l = 2 frequency against the one σ_eff predicts.
-pub fn rayleigh_check(r: &Rayleigh, sigma: f64, rho0: f64, dim: usize) -> Check {
+/// The Rayleigh check's row: the l = 2 frequency against the one the liquid's tension `sigma`
+/// (named `sigma_name`) predicts; `other` is a second estimate shown beside it.
+pub fn rayleigh_check(
+    r: &Rayleigh,
+    (sigma, sigma_name): (f64, &str),
+    other: Option<(f64, &str)>,
+    rho0: f64,
+    dim: usize,
+) -> Check {
+    let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
     let pred = rayleigh_omega(dim, sigma, rho0, r.radius_m);
+    let fit = match r.fit {
+        Some(f) => format!(
+            "fit over {:.1} periods, residual {:.0} % of the amplitude{}",
+            f.periods,
+            100.0 * f.rel_rms,
+            if r.omega0.is_finite() {
+                String::new()
+            } else {
+                format!(
+                    " (an oscillation needs ≥ {RAYLEIGH_MIN_PERIODS} period and ≤ {:.0} %)",
+                    100.0 * RAYLEIGH_MAX_REL_RMS
+                )
+            }
+        ),
+        None => "no damped cosine fits".to_string(),
+    };
+    let other = other
+        .filter(|o| o.0.is_finite())
+        .map(|(s, name)| {
+            format!(
+                "; with {name} {:.0} Hz",
+                hz(rayleigh_omega(dim, s, rho0, r.radius_m))
+            )
+        })
+        .unwrap_or_default();
     Check::ratio(
         format!(
-            "Rayleigh l = 2 frequency ω₀ = √(ω_d² + γ²), {} mg",
+            "Rayleigh l = 2 frequency ω₀ = √(ω_d² + γ²) / the one {sigma_name} predicts, {} mg",
             r.mass_mg
         ),
         r.omega0,
@@ -103,12 +271,11 @@ pub fn rayleigh_check(r: &Rayleigh, sigma: f64, rho0: f64, dim: usize) -> Check 
         "1/s",
         (0.85, 1.15),
         format!(
-            "{:.0} Hz vs {:.0} Hz with σ_eff; water would give {:.0} Hz; γ = {:.0}/s, {} zero crossings",
-            r.omega0 / (2.0 * std::f64::consts::PI),
-            pred / (2.0 * std::f64::consts::PI),
-            rayleigh_omega(dim, WATER_SIGMA, rho0, r.radius_m) / (2.0 * std::f64::consts::PI),
+            "{:.0} Hz vs {:.0} Hz with {sigma_name}{other}; water would give {:.0} Hz; γ = {:.0}/s; {fit}",
+            hz(r.omega0),
+            hz(pred),
+            hz(rayleigh_omega(dim, WATER_SIGMA, rho0, r.radius_m)),
             r.gamma,
-            r.zero_crossings
         ),
     )
 }

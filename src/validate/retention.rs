@@ -107,7 +107,12 @@ pub fn balance_2d(weight_per_depth: f64, sigma: f64, hysteresis: f64) -> f64 {
 
 /// The retention check's rows: the retained droplet's force balance (Furmidge k in 3D, the
 /// exact 2D balance), its interior density error and its Mach number.
-pub fn retention_checks(r: &Retention, sigma: f64, dim: usize) -> Vec<Check> {
+pub fn retention_checks(
+    r: &Retention,
+    (sigma, sigma_name): (f64, &str),
+    other: Option<(f64, &str)>,
+    dim: usize,
+) -> Vec<Check> {
     let mut checks = Vec::new();
     let held = r.status.as_deref() == Some("retent");
     let dcos = match (r.receding_deg, r.advancing_deg) {
@@ -116,9 +121,18 @@ pub fn retention_checks(r: &Retention, sigma: f64, dim: usize) -> Vec<Check> {
     };
     if dim == 3 {
         let k = furmidge_k(r.weight, sigma, r.width_m, dcos);
+        let with_other = other
+            .filter(|o| o.0.is_finite() && held)
+            .map(|(s, name)| {
+                format!(
+                    "; with {name} k = {:.3}",
+                    furmidge_k(r.weight, s, r.width_m, dcos)
+                )
+            })
+            .unwrap_or_default();
         let mut c = Check::ratio(
             format!(
-                "Furmidge k = m g / (σ_eff w (cos θR − cos θA)), {} mg",
+                "Furmidge k = m g / ({sigma_name} w (cos θR − cos θA)), {} mg",
                 r.mass_mg
             ),
             if held { k } else { f64::NAN },
@@ -126,8 +140,10 @@ pub fn retention_checks(r: &Retention, sigma: f64, dim: usize) -> Vec<Check> {
             "",
             (0.5 / 1.3, 3.0 / 1.3),
             format!(
-                "w = {:.2} mm; published k ≈ 1–1.6{}{}",
+                "w = {:.2} mm; θR {:.1}°, θA {:.1}°; published k ≈ 1–1.6{with_other}{}{}",
                 r.width_m * 1e3,
+                r.receding_deg.unwrap_or(f64::NAN),
+                r.advancing_deg.unwrap_or(f64::NAN),
                 if held {
                     String::new()
                 } else {
@@ -151,7 +167,7 @@ pub fn retention_checks(r: &Retention, sigma: f64, dim: usize) -> Vec<Check> {
         checks.push(c);
     } else {
         let mut c = Check::ratio(
-            format!("ρgA / (σ_eff (cos θR − cos θA)), {} mg", r.mass_mg),
+            format!("ρgA / ({sigma_name} (cos θR − cos θA)), {} mg", r.mass_mg),
             if held {
                 balance_2d(r.weight, sigma, dcos)
             } else {

@@ -64,22 +64,29 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
 #[test]
 fn a_kicked_free_drop_oscillates_and_one_without_cohesion_does_not() {
     let cfg = hand_3d(&[]);
-    let r = validate::rayleigh(&cfg, 10.0, 0.01, 0.02, 30.0).unwrap();
-    assert!(r.zero_crossings >= 3 && r.omega0.is_finite(), "{r:?}");
-    // within a factor of three of Rayleigh's ω₀ with the mean-field σ (measured: about 2×,
-    // docs/physics.md says why)
+    let r = validate::rayleigh(&cfg, 10.0, 0.01, 0.02, 30.0, 0.0).unwrap();
+    let fit = r.fit.expect("a damped cosine fits");
+    // measured: 3.3 periods, residual 4 % of the amplitude
+    assert!(
+        r.omega0.is_finite() && fit.periods >= 3.0 && fit.rel_rms < 0.08,
+        "{fit:?}"
+    );
+    // against Rayleigh's ω₀ with the mean-field σ (measured 1.81×: the thesis numerics'
+    // free surface is an elastic skin, docs/physics.md)
     let pred = validate::rayleigh_omega(3, 0.118, 1000.0, r.radius_m);
     assert!(
-        (r.omega0 / pred) > 0.5 && (r.omega0 / pred) < 3.0,
+        (r.omega0 / pred) > 1.5 && (r.omega0 / pred) < 2.2,
         "{} vs {pred}",
         r.omega0
     );
+    // without cohesion the drop creeps apart: no period to read (measured 0.04 of one)
     let broken = hand_3d(&["surface.s_ff=0.0"]);
-    let b = validate::rayleigh(&broken, 10.0, 0.01, 0.02, 30.0).unwrap();
+    let b = validate::rayleigh(&broken, 10.0, 0.01, 0.02, 30.0, 0.0).unwrap();
     assert!(
-        !b.omega0.is_finite() || b.omega0 < 0.3 * r.omega0,
-        "no restoring force, yet ω₀ = {}",
-        b.omega0
+        !b.omega0.is_finite() && b.fit.is_none_or(|f| f.periods < 0.25),
+        "no restoring force, yet ω₀ = {} ({:?})",
+        b.omega0,
+        b.fit
     );
 }
 
