@@ -308,10 +308,9 @@ mod tests {
     }
 
     #[test]
-    fn a_fit_reads_one_and_a_half_periods_with_an_offset_and_noise() {
+    fn a_fit_reads_under_one_and_a_half_periods_with_an_offset_and_noise() {
         // 1.4 periods from a phase of 1 rad with an offset a third of the amplitude, and a
-        // deterministic noise of 5 % of it: zero crossings of the second half's mean found
-        // two here, the fit reads ω within 0.5 % (measured 0.08 %)
+        // deterministic noise of 5 % of it: the fit reads ω within 0.5 % (measured 0.08 %)
         let (w, g) = (250.0, 15.0);
         let t: Vec<f64> = (0..201).map(|i| i as f64 * 0.035 / 200.0).collect();
         let mut rng = crate::rng::SplitMix64::new(7);
