@@ -152,7 +152,7 @@ pub const WATER_SIGMA: f64 = 0.072;
 /// estimate shown beside it: the energy route's σ_E where a free drop gave one — the tension
 /// with which Young's relation predicts the drops' equilibrium angles (docs/physics.md,
 /// findings 15 and 16) — else the mechanical Laplace fit's σ_mech, whose pressures carry the
-/// skin's compression (r² 0.5–0.6 on the wider-support bases).
+/// skin's compression (r² 0.53–0.59 on the 3D wider-support bases).
 pub fn liquid_sigma(lap: &Laplace) -> ((f64, &'static str), Option<(f64, &'static str)>) {
     if lap.sigma_energy.is_finite() && lap.sigma_energy > 0.0 {
         ((lap.sigma_energy, "σ_E"), Some((lap.sigma_mech, "σ_mech")))
