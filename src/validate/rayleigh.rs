@@ -135,6 +135,14 @@ pub fn damped_fit(t: &[f64], y: &[f64]) -> Option<DampedFit> {
 pub const RAYLEIGH_MIN_PERIODS: f64 = 1.0;
 pub const RAYLEIGH_MAX_REL_RMS: f64 = 0.25;
 
+impl DampedFit {
+    /// Whether the fit reads an oscillation: at least [`RAYLEIGH_MIN_PERIODS`] spanned with a
+    /// residual of at most [`RAYLEIGH_MAX_REL_RMS`] of the amplitude.
+    pub fn is_oscillation(&self) -> bool {
+        self.periods >= RAYLEIGH_MIN_PERIODS && self.rel_rms <= RAYLEIGH_MAX_REL_RMS
+    }
+}
+
 /// Relax a free drop for `t_relax`, kick it with the l = 2 flow of rate `eps` (1/s) and follow
 /// its deformation for `t_obs`, or for three periods of the frequency `sigma_guess` (N/m)
 /// predicts if that is longer (0: `t_obs` alone).
@@ -160,7 +168,7 @@ fn rayleigh_d<const D: usize>(
     eps: f64,
     sigma_guess: f64,
 ) -> Result<Rayleigh, String> {
-    // the run's own loop below stops it, so its t_end is only the record's
+    // the loop below stops the run; nothing reads this config's t_end
     let cfg = free_config(base, mass_mg, t_relax + t_obs);
     let (mut sim, _) = run::setup::<D>(&cfg).map_err(|e| e.to_string())?;
     let r_eq = equivalent_radius(D, sim.fluid.len(), &cfg);
@@ -203,9 +211,7 @@ fn rayleigh_d<const D: usize>(
     let (t, y): (Vec<f64>, Vec<f64>) = series.iter().copied().unzip();
     let fit = damped_fit(&t, &y);
     let (omega_d, gamma) = match fit {
-        Some(f) if f.periods >= RAYLEIGH_MIN_PERIODS && f.rel_rms <= RAYLEIGH_MAX_REL_RMS => {
-            (f.omega, f.gamma)
-        }
+        Some(f) if f.is_oscillation() => (f.omega, f.gamma),
         _ => (f64::NAN, f64::NAN),
     };
     Ok(Rayleigh {
@@ -241,7 +247,7 @@ pub fn rayleigh_check(
             "fit over {:.1} periods, residual {:.0} % of the amplitude{}",
             f.periods,
             100.0 * f.rel_rms,
-            if r.omega0.is_finite() {
+            if f.is_oscillation() {
                 String::new()
             } else {
                 format!(
