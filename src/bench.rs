@@ -380,8 +380,14 @@ impl crate::farm::Work for BenchTask {
 }
 
 /// Run every point one after the other, each with all the threads (so wall times compare;
-/// over MPI each rank runs one at a time).
-pub fn run_all(base: &Config, points: &[Point], obs: &[Observation]) -> Vec<BenchRow> {
+/// over MPI each rank runs one at a time). With `answers`, each finished point is kept there and
+/// a point kept before is not run again (its row, wall time included, is the one measured then).
+pub fn run_all(
+    base: &Config,
+    points: &[Point],
+    obs: &[Observation],
+    answers: Option<&crate::farm::Answers>,
+) -> Vec<BenchRow> {
     let tasks: Vec<BenchTask> = points
         .iter()
         .map(|p| BenchTask {
@@ -390,7 +396,20 @@ pub fn run_all(base: &Config, points: &[Point], obs: &[Observation]) -> Vec<Benc
             obs: obs.to_vec(),
         })
         .collect();
-    let mut rows: Vec<BenchRow> = crate::farm::map_one_at_a_time(&tasks, |_, _| {});
+    let mut rows: Vec<BenchRow> =
+        crate::farm::map_one_at_a_time_kept(&tasks, answers, |i, r: &BenchRow| {
+            eprintln!(
+                "  {}/{}: {} ×{} Δx seed {}: {} steps, {:.0} s{}",
+                i + 1,
+                tasks.len(),
+                r.sweep,
+                r.spacing_factor,
+                r.seed,
+                r.steps,
+                r.wall_time_s,
+                if r.stable { "" } else { ", UNSTABLE" }
+            )
+        });
     // the finest stable run of the spacing sweep is the reference
     let finest = rows
         .iter()

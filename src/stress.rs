@@ -384,12 +384,14 @@ impl crate::farm::Work for StressTask {
 }
 
 /// Run every planned case on the farm (in parallel), in plan order; the base file is read here
-/// once (an error if it cannot be).
+/// once (an error if it cannot be). With `answers`, each finished case is kept there and one kept
+/// before is not run again.
 pub fn run_all(
     base_sets: &[String],
     base_file: Option<&Path>,
     dim: usize,
     runs: &[StressRun],
+    answers: Option<&crate::farm::Answers>,
 ) -> Result<Vec<StressOutcome>, String> {
     let file = match base_file {
         Some(p) => Some((
@@ -407,7 +409,7 @@ pub fn run_all(
             run: r.clone(),
         })
         .collect();
-    Ok(crate::farm::map(&tasks, |_, _| {}))
+    Ok(crate::farm::map_kept(&tasks, answers, |_, _| {}))
 }
 
 /// The table as CSV.

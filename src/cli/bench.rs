@@ -30,7 +30,8 @@ pub struct BenchArgs {
     /// the experiment CSV
     #[arg(long, default_value = "data/experiment.csv")]
     data: PathBuf,
-    /// output folder [default: reports/runs/bench-<dim>d-<mass>mg]
+    /// output folder [default: reports/runs/bench-<dim>d-<mass>mg]; each finished run is kept in
+    /// its `answers/`, so the same command resumes an interrupted study
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
@@ -68,8 +69,12 @@ pub fn bench(a: BenchArgs) -> ExitCode {
     } else {
         bench::plan(a.quick, &cfg)
     };
+    let answers = match dropcal::farm::Answers::open(&out.join("answers")) {
+        Ok(a) => a,
+        Err(e) => return input_error(e),
+    };
     eprintln!("{} runs, one after the other …", points.len());
-    let rows = pool.install(|| bench::run_all(&cfg, &points, &obs));
+    let rows = pool.install(|| bench::run_all(&cfg, &points, &obs, Some(&answers)));
     let title = format!(
         "Run time against error, {dim}D {} mg ({} threads)",
         a.mass,

@@ -20,7 +20,8 @@ pub struct StressArgs {
     /// simulated time of each run in s [default: 0.005 quick, 0.02 otherwise; the long sweep 1 s]
     #[arg(long)]
     t_end: Option<f64>,
-    /// output folder [default: reports/runs/stress-<dim>d]
+    /// output folder [default: reports/runs/stress-<dim>d]; each finished run is kept in its
+    /// `answers/`, so the same command resumes an interrupted map
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
@@ -58,8 +59,14 @@ pub fn stress(a: StressArgs) -> ExitCode {
         "{} runs of {t_end} s (long sweep: its own length) …",
         runs.len()
     );
+    let answers = match dropcal::farm::Answers::open(&out.join("answers")) {
+        Ok(a) => a,
+        Err(e) => return input_error(e),
+    };
     let started = std::time::Instant::now();
-    let rows = match pool.install(|| stress::run_all(&base, a.opts.config.as_deref(), dim, &runs)) {
+    let rows = match pool
+        .install(|| stress::run_all(&base, a.opts.config.as_deref(), dim, &runs, Some(&answers)))
+    {
         Ok(r) => r,
         Err(e) => return input_error(e),
     };

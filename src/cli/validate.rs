@@ -3,6 +3,7 @@
 use super::ConfigArgs;
 use super::input_error;
 use dropcal::config::Config;
+use dropcal::farm::Answers;
 use dropcal::output::write_atomic;
 use dropcal::validate;
 use std::path::{Path, PathBuf};
@@ -16,7 +17,8 @@ pub struct ValidateArgs {
     /// fewer and shorter runs (seconds to a minute; rougher numbers)
     #[arg(long)]
     quick: bool,
-    /// output folder [default: reports/runs/validate-<dim>d, with --rayleigh reports/runs/rayleigh-<dim>d]
+    /// output folder [default: reports/runs/validate-<dim>d, with --rayleigh reports/runs/rayleigh-<dim>d];
+    /// each finished run is kept in its `answers/`, so the same command resumes an interrupted job
     #[arg(long)]
     out: Option<PathBuf>,
     /// only the Rayleigh oscillation, of free drops of these masses (mg, comma-separated), each
@@ -55,12 +57,17 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/validate-{dim}d")));
+    let answers = match Answers::open(&out.join("answers")) {
+        Ok(a) => a,
+        Err(e) => return input_error(e),
+    };
     let started = std::time::Instant::now();
     eprintln!(
         "validating the {dim}D parameter set{} …",
         if a.quick { " (quick)" } else { "" }
     );
-    let v = match pool.install(|| validate::validate(&cfg, &validate::Plan::new(a.quick))) {
+    let plan = validate::Plan::new(a.quick);
+    let v = match pool.install(|| validate::validate(&cfg, &plan, Some(&answers))) {
         Ok(v) => v,
         Err(e) => return input_error(e),
     };
@@ -126,11 +133,16 @@ fn rayleigh_sweep(
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/rayleigh-{dim}d")));
+    let answers = match Answers::open(&out.join("answers")) {
+        Ok(a) => a,
+        Err(e) => return input_error(e),
+    };
     let started = std::time::Instant::now();
     eprintln!("the Rayleigh oscillation of {dim}D drops of {masses:?} mg at kicks {kicks:?} …");
     let plan = validate::Plan::new(false);
-    let s = match pool.install(|| validate::rayleigh_sweep(cfg, &plan, &masses, &kicks, a.periods))
-    {
+    let s = match pool.install(|| {
+        validate::rayleigh_sweep(cfg, &plan, &masses, &kicks, a.periods, Some(&answers))
+    }) {
         Ok(s) => s,
         Err(e) => return input_error(e),
     };

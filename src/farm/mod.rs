@@ -8,9 +8,14 @@
 //! arrives (the calibration's store writes each finished simulation there, so a job that ends
 //! early keeps all that finished). The workers' side is a table from [`Work::KIND`] to
 //! [`answer`], kept with the jobs that define the kinds (the command line's `worker` module).
+//! [`map_kept`] keeps every answer in a folder ([`Answers`]) so that the same command resumes an
+//! interrupted job without running again what finished.
 
+pub mod answers;
 #[cfg(feature = "mpi")]
 pub mod mpi;
+
+pub use answers::{Answers, map_kept, map_one_at_a_time_kept};
 
 use rayon::prelude::*;
 use serde::Serialize;

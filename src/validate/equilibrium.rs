@@ -97,16 +97,18 @@ pub fn young_angle_deg(cfg: &Config) -> f64 {
 /// A block start gives one run per ratio; a cap start two, begun [`BRACKET_DEG`] above and
 /// below Young's angle.
 pub fn equilibrium(base: &Config, mass_mg: f64, ratios: &[f64], t_end: f64) -> Vec<Equilibrium> {
-    equilibrium_sizes(base, &[mass_mg], ratios, t_end)
+    equilibrium_sizes(base, &[mass_mg], ratios, t_end, None)
 }
 
 /// [`equilibrium`] for every mass of `masses` (mg), all runs in one ensemble; the rows by
-/// mass, then by ratio.
+/// mass, then by ratio. With `answers`, each run is kept there as it finishes and a run kept
+/// before is not run again.
 pub fn equilibrium_sizes(
     base: &Config,
     masses: &[f64],
     ratios: &[f64],
     t_end: f64,
+    answers: Option<&crate::farm::Answers>,
 ) -> Vec<Equilibrium> {
     let k = if base.scene.dim == 3 { 4 } else { 3 };
     let moments = profile_moment(ff_profile(base), k) / profile_moment(fw_profile(base), k);
@@ -139,7 +141,7 @@ pub fn equilibrium_sizes(
             }
         }
     }
-    let runs = crate::farm::map(&tasks, |_, _| {});
+    let runs = crate::farm::map_kept(&tasks, answers, |_, _| {});
     if !bracket {
         return runs;
     }

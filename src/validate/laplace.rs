@@ -235,8 +235,14 @@ pub fn s_ff_si(cfg: &Config) -> Option<f64> {
 }
 
 /// Free drops of `masses` (mg) over `t_end` (s), in parallel, and the fits of their centre
-/// pressures against 1/R.
-pub fn laplace(base: &Config, masses: &[f64], t_end: f64) -> Result<Laplace, String> {
+/// pressures against 1/R. With `answers`, each drop is kept there as it finishes and a drop
+/// kept before is not run again.
+pub fn laplace(
+    base: &Config,
+    masses: &[f64],
+    t_end: f64,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<Laplace, String> {
     let dim = base.scene.dim;
     let tasks: Vec<FreeDropTask> = masses
         .iter()
@@ -246,7 +252,7 @@ pub fn laplace(base: &Config, masses: &[f64], t_end: f64) -> Result<Laplace, Str
             t_end,
         })
         .collect();
-    let drops: Vec<FreeDrop> = crate::farm::map(&tasks, |_, _| {})
+    let drops: Vec<FreeDrop> = crate::farm::map_kept(&tasks, answers, |_, _| {})
         .into_iter()
         .collect::<Result<_, _>>()?;
     let ok: Vec<&FreeDrop> = drops

@@ -164,8 +164,13 @@ pub fn liquid_sigma(lap: &Laplace) -> ((f64, &'static str), Option<(f64, &'stati
 }
 
 /// Run every check of `plan` on the parameter set `base`: each check's runs (in its own file),
-/// then its rows of the table.
-pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
+/// then its rows of the table. With `answers`, every run is kept there as it finishes and a run
+/// kept before is not run again, so the same job resumes where an interrupted one stopped.
+pub fn validate(
+    base: &Config,
+    plan: &Plan,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<Validation, String> {
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
     // the free drops run past an agitated start, then the plan's time
@@ -173,18 +178,22 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         base,
         &laplace_masses(base, &plan.laplace_masses),
         base.sph.nu_start_until_s + plan.laplace_t,
+        answers,
     )?;
     let (sigma, other) = liquid_sigma(&lap);
     let mut checks = laplace_checks(&lap, dim);
     // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick, and is
     // followed for three periods of the frequency the liquid's tension predicts
-    let ray = rayleigh(
-        base,
-        plan.rayleigh_mass,
-        plan.rayleigh_relax.max(base.sph.nu_start_until_s),
-        plan.rayleigh_obs,
-        0.05 * rayleigh_omega(dim, lap.sigma_kb.max(1e-6), rho0, 1.3e-3),
-        sigma.0.max(0.0),
+    let ray = one_kept(
+        RayleighCheckTask {
+            base: base.clone(),
+            mass_mg: plan.rayleigh_mass,
+            t_relax: plan.rayleigh_relax.max(base.sph.nu_start_until_s),
+            t_obs: plan.rayleigh_obs,
+            eps: 0.05 * rayleigh_omega(dim, lap.sigma_kb.max(1e-6), rho0, 1.3e-3),
+            sigma_guess: sigma.0.max(0.0),
+        },
+        answers,
     )
     .ok();
     if let Some(r) = &ray {
@@ -195,16 +204,25 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         &plan.equilibrium_masses,
         &plan.equilibrium_ratios,
         plan.equilibrium_t,
+        answers,
     );
     checks.extend(equilibrium_checks(&eq));
     let limits = size_limits(&eq);
     checks.extend(size_limit_checks(&limits));
-    if dim == 2
-        && let Ok(r) = block_rounding(base, plan.rounding_t)
-    {
-        checks.push(rounding_check(&r, plan.rounding_t));
+    if dim == 2 {
+        let task = RoundingTask {
+            base: base.clone(),
+            t_end: plan.rounding_t,
+        };
+        if let Ok(r) = one_kept(task, answers) {
+            checks.push(rounding_check(&r, plan.rounding_t));
+        }
     }
-    let ret = retention(base, plan.retention_mass).ok();
+    let task = RetentionTask {
+        base: base.clone(),
+        mass_mg: plan.retention_mass,
+    };
+    let ret = one_kept(task, answers).ok();
     if let Some(r) = &ret {
         checks.extend(retention_checks(r, sigma, other, dim));
     }
@@ -217,6 +235,15 @@ pub fn validate(base: &Config, plan: &Plan) -> Result<Validation, String> {
         size_limits: limits,
         retention: ret,
     })
+}
+
+/// One task through the farm, kept in `answers`.
+fn one_kept<W: crate::farm::Work + Clone>(
+    task: W,
+    answers: Option<&crate::farm::Answers>,
+) -> W::Out {
+    let mut out = crate::farm::map_kept(std::slice::from_ref(&task), answers, |_, _| {});
+    out.pop().expect("one task, one answer")
 }
 
 #[cfg(test)]

@@ -163,6 +163,38 @@ impl DampedFit {
     }
 }
 
+/// The Rayleigh check's run ([`rayleigh`]) as a farm task.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RayleighCheckTask {
+    pub base: Config,
+    pub mass_mg: f64,
+    pub t_relax: f64,
+    pub t_obs: f64,
+    pub eps: f64,
+    pub sigma_guess: f64,
+}
+
+impl crate::farm::Work for RayleighCheckTask {
+    type Out = Result<Rayleigh, String>;
+    const KIND: &'static str = "validate-rayleigh-check";
+    fn label(&self) -> String {
+        format!(
+            "the Rayleigh drop of {}D {} mg",
+            self.base.scene.dim, self.mass_mg
+        )
+    }
+    fn run(&self) -> Self::Out {
+        rayleigh(
+            &self.base,
+            self.mass_mg,
+            self.t_relax,
+            self.t_obs,
+            self.eps,
+            self.sigma_guess,
+        )
+    }
+}
+
 /// Relax a free drop for `t_relax`, kick it with the l = 2 flow of rate `eps` (1/s) and follow
 /// its deformation for `t_obs`, or for three periods of the frequency `sigma_guess` (N/m)
 /// predicts if that is longer (0: `t_obs` alone).
@@ -174,9 +206,31 @@ pub fn rayleigh(
     eps: f64,
     sigma_guess: f64,
 ) -> Result<Rayleigh, String> {
+    let rho0 = base.fluid.rho0;
+    let dim = base.scene.dim;
+    rayleigh_with(base, mass_mg, t_relax, |r_eq| {
+        let t_obs = if sigma_guess > 0.0 {
+            let w = rayleigh_omega(dim, sigma_guess, rho0, r_eq);
+            t_obs.max(3.0 * 2.0 * std::f64::consts::PI / w)
+        } else {
+            t_obs
+        };
+        Ok((eps, t_obs))
+    })
+}
+
+/// [`rayleigh`] with the kick's rate ε (1/s) and the observation time (s) chosen by `kick` from
+/// the drop's equivalent radius (m) as its scene builds it (a sweep scales both with the drop's
+/// own frequency).
+pub fn rayleigh_with(
+    base: &Config,
+    mass_mg: f64,
+    t_relax: f64,
+    kick: impl FnOnce(f64) -> Result<(f64, f64), String>,
+) -> Result<Rayleigh, String> {
     match base.scene.dim {
-        2 => rayleigh_d::<2>(base, mass_mg, t_relax, t_obs, eps, sigma_guess),
-        _ => rayleigh_d::<3>(base, mass_mg, t_relax, t_obs, eps, sigma_guess),
+        2 => rayleigh_d::<2>(base, mass_mg, t_relax, kick),
+        _ => rayleigh_d::<3>(base, mass_mg, t_relax, kick),
     }
 }
 
@@ -184,20 +238,13 @@ fn rayleigh_d<const D: usize>(
     base: &Config,
     mass_mg: f64,
     t_relax: f64,
-    t_obs: f64,
-    eps: f64,
-    sigma_guess: f64,
+    kick: impl FnOnce(f64) -> Result<(f64, f64), String>,
 ) -> Result<Rayleigh, String> {
     // the loop below stops the run; nothing reads this config's t_end
-    let cfg = free_config(base, mass_mg, t_relax + t_obs);
+    let cfg = free_config(base, mass_mg, t_relax);
     let (mut sim, _) = run::setup::<D>(&cfg).map_err(|e| e.to_string())?;
     let r_eq = equivalent_radius(D, sim.fluid.len(), &cfg);
-    let t_obs = if sigma_guess > 0.0 {
-        let w = rayleigh_omega(D, sigma_guess, cfg.fluid.rho0, r_eq);
-        t_obs.max(3.0 * 2.0 * std::f64::consts::PI / w)
-    } else {
-        t_obs
-    };
+    let (eps, t_obs) = kick(r_eq)?;
     let step_to = |sim: &mut Simulation<D>, t: f64| -> Result<(), String> {
         while sim.time() < t - 1e-6 * cfg.sph.dt {
             sim.step().map_err(|e| e.to_string())?;

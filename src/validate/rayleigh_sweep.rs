@@ -69,28 +69,15 @@ pub struct RayleighTask {
     pub periods: f64,
 }
 
-/// The equivalent radius (m) of the free drop of `mass_mg` as the scene builds it.
-fn start_radius(base: &Config, mass_mg: f64) -> Result<f64, String> {
-    fn r<const D: usize>(cfg: &Config) -> Result<f64, String> {
-        let (sim, _) = run::setup::<D>(cfg).map_err(|e| e.to_string())?;
-        Ok(equivalent_radius(D, sim.fluid.len(), cfg))
-    }
-    let cfg = free_config(base, mass_mg, 0.0);
-    match cfg.scene.dim {
-        2 => r::<2>(&cfg),
-        _ => r::<3>(&cfg),
-    }
-}
-
 impl RayleighTask {
-    /// Its strain rate ε (1/s) and observation time (s).
-    fn kick_and_time(&self) -> Result<(f64, f64), String> {
+    /// Its strain rate ε (1/s) and observation time (s) for a drop of equivalent radius `r` (m):
+    /// `kick` × [`RAYLEIGH_KICK`] of the drop's mean-field frequency, `periods` of it.
+    fn kick_and_time(&self, r: f64) -> Result<(f64, f64), String> {
         let sigma = mean_field_sigma(&self.base)
             .filter(|s| s.is_finite() && *s > 0.0)
             .ok_or(
                 "a Rayleigh sweep needs strengths with an SI reading and a positive mean-field σ",
             )?;
-        let r = start_radius(&self.base, self.mass_mg)?;
         let w = rayleigh_omega(self.base.scene.dim, sigma, self.base.fluid.rho0, r);
         Ok((
             RAYLEIGH_KICK * self.kick * w,
@@ -116,10 +103,13 @@ impl crate::farm::Work for RayleighTask {
             rayleigh: None,
             error: None,
         };
-        let result = self.kick_and_time().and_then(|(eps, t_obs)| {
-            out.eps = eps;
-            rayleigh(&self.base, self.mass_mg, self.t_relax, t_obs, eps, 0.0)
+        let eps = std::cell::Cell::new(f64::NAN);
+        let result = rayleigh_with(&self.base, self.mass_mg, self.t_relax, |r| {
+            let (e, t_obs) = self.kick_and_time(r)?;
+            eps.set(e);
+            Ok((e, t_obs))
         });
+        out.eps = eps.get();
         match result {
             Ok(r) => out.rayleigh = Some(r),
             Err(e) => out.error = Some(e),
@@ -133,13 +123,15 @@ impl crate::farm::Work for RayleighTask {
 }
 
 /// Every drop of `masses` (mg) at every kick strength of `kicks`, relaxed as in the full plan
-/// (past the agitated start) and followed for `periods` mean-field periods, on the farm.
+/// (past the agitated start) and followed for `periods` mean-field periods, on the farm (each
+/// run kept in `answers` as it finishes; a run kept before is not run again).
 pub fn rayleigh_sweep(
     base: &Config,
     plan: &Plan,
     masses: &[f64],
     kicks: &[f64],
     periods: f64,
+    answers: Option<&crate::farm::Answers>,
 ) -> Result<RayleighSweep, String> {
     let sigma_kb = mean_field_sigma(base).unwrap_or(f64::NAN);
     if !(periods.is_finite() && periods > 0.0) {
@@ -163,7 +155,7 @@ pub fn rayleigh_sweep(
             })
         })
         .collect();
-    let runs = crate::farm::map(&tasks, |_, r: &RayleighRun| {
+    let runs = crate::farm::map_kept(&tasks, answers, |_, r: &RayleighRun| {
         if let Some(e) = &r.error {
             eprintln!("  {} mg, kick {}: {e}", r.mass_mg, r.kick);
         }

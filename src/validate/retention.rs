@@ -3,7 +3,7 @@
 use super::*;
 
 /// The retention run's figures.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Retention {
     pub mass_mg: f64,
     pub status: Option<String>,
@@ -19,6 +19,27 @@ pub struct Retention {
     /// largest fluid speed over the run's samples / c
     pub mach: f64,
     pub stable: bool,
+}
+
+/// The retention run ([`retention`]) as a farm task.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RetentionTask {
+    pub base: Config,
+    pub mass_mg: f64,
+}
+
+impl crate::farm::Work for RetentionTask {
+    type Out = Result<Retention, String>;
+    const KIND: &'static str = "validate-retention";
+    fn label(&self) -> String {
+        format!(
+            "the retained droplet of {}D {} mg",
+            self.base.scene.dim, self.mass_mg
+        )
+    }
+    fn run(&self) -> Self::Out {
+        retention(&self.base, self.mass_mg)
+    }
 }
 
 /// Run the standard droplet-on-wall scene of `base` at `mass_mg` and take its force balance.

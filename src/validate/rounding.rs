@@ -3,7 +3,7 @@
 use super::*;
 
 /// The block-rounding run's figures.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Rounding {
     /// largest over smallest width of the particle cloud over 36 directions, at the start and
     /// at the end
@@ -29,6 +29,24 @@ pub fn caliper_ratio(pts: &[[f64; 2]]) -> f64 {
     let max = widths.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let min = widths.iter().cloned().fold(f64::INFINITY, f64::min);
     max / min
+}
+
+/// The block-rounding run ([`block_rounding`]) as a farm task.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RoundingTask {
+    pub base: Config,
+    pub t_end: f64,
+}
+
+impl crate::farm::Work for RoundingTask {
+    type Out = Result<Rounding, String>;
+    const KIND: &'static str = "validate-rounding";
+    fn label(&self) -> String {
+        "the 2D block's rounding".into()
+    }
+    fn run(&self) -> Self::Out {
+        block_rounding(&self.base, self.t_end)
+    }
 }
 
 /// A square 2D block of the parameter set's fluid (20 × 20 particles) without wall or gravity

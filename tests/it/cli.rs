@@ -1,8 +1,14 @@
 use std::process::Command;
 
 pub fn dropcal(args: &[&str]) -> (i32, String, String) {
+    dropcal_env(args, &[])
+}
+
+/// [`dropcal`] with environment variables set.
+pub fn dropcal_env(args: &[&str], env: &[(&str, &str)]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_dropcal"))
         .args(args)
+        .envs(env.iter().copied())
         .output()
         .unwrap();
     (

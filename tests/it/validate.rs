@@ -19,7 +19,7 @@ fn hand_3d(extra: &[&str]) -> Config {
 #[test]
 fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without_cohesion() {
     let cfg = hand_3d(&[]);
-    let l = validate::laplace(&cfg, &[5.0, 10.0, 20.0], 0.01).unwrap();
+    let l = validate::laplace(&cfg, &[5.0, 10.0, 20.0], 0.01, None).unwrap();
     eprintln!("{l:#?}");
     assert!(l.drops.iter().all(|d| d.stable));
     // smaller drops, higher pressure
@@ -44,7 +44,7 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
     }
     assert_eq!(l.sigma_energy, l.drops[2].sigma_energy);
     let broken = hand_3d(&["surface.s_ff=0.0"]);
-    let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01).unwrap();
+    let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01, None).unwrap();
     eprintln!("{b:#?}");
     assert_eq!(b.sigma_kb, 0.0);
     assert!(
@@ -150,7 +150,7 @@ fn an_agitated_start_closes_the_hysteresis_window() {
 #[test]
 fn two_drop_sizes_give_the_large_drop_limit() {
     let cfg = committed(2, "docs/physics/W3-core-pack-anneal-2d.toml", &[]);
-    let e = validate::equilibrium_sizes(&cfg, &[10.0, 30.0], &[0.3], 0.05);
+    let e = validate::equilibrium_sizes(&cfg, &[10.0, 30.0], &[0.3], 0.05, None);
     eprintln!("{e:#?}");
     assert_eq!(e.len(), 2);
     assert!(
@@ -235,6 +235,35 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         o,
     ]);
     assert_eq!(code, 0, "{err}");
+    let json = std::fs::read_to_string(out.join("validation.json")).unwrap();
+    // the same command again answers every run from the folder's answers: any run started
+    // would panic here (every task's label names "2D"), and the record is the same
+    let (code, again, err) = crate::cli::dropcal_env(
+        &[
+            "validate",
+            "--dim",
+            "2",
+            "--quick",
+            "--set",
+            "run.t_end=0.02",
+            "--out",
+            o,
+        ],
+        &[("DROPCAL_PANIC_ON", "2D")],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("answered before"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("validation.json")).unwrap(),
+        json
+    );
+    let table = |s: &str| {
+        s.lines()
+            .filter(|l| l.starts_with('|'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(table(&again), table(&stdout));
     for row in [
         "σ_eff from the mechanical",
         "surface energy (energy route)",
