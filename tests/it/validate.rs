@@ -224,7 +224,7 @@ fn the_boundary_force_holds_the_first_layer_off_the_wall() {
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
     let o = out.to_str().unwrap();
-    let (code, stdout, err) = crate::cli::dropcal(&[
+    let args = [
         "validate",
         "--dim",
         "2",
@@ -233,24 +233,13 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         "run.t_end=0.02",
         "--out",
         o,
-    ]);
+    ];
+    let (code, stdout, err) = crate::cli::dropcal(&args);
     assert_eq!(code, 0, "{err}");
     let json = std::fs::read_to_string(out.join("validation.json")).unwrap();
     // the same command again answers every run from the folder's answers: any run started
     // would panic here (every task's label names "2D"), and the record is the same
-    let (code, again, err) = crate::cli::dropcal_env(
-        &[
-            "validate",
-            "--dim",
-            "2",
-            "--quick",
-            "--set",
-            "run.t_end=0.02",
-            "--out",
-            o,
-        ],
-        &[("DROPCAL_PANIC_ON", "2D")],
-    );
+    let (code, again, err) = crate::cli::dropcal_env(&args, &[("DROPCAL_PANIC_ON", "2D")]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("answered before"), "{err}");
     assert_eq!(
