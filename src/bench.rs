@@ -399,7 +399,7 @@ pub fn run_all(
     let mut rows: Vec<BenchRow> =
         crate::farm::map_one_at_a_time_kept(&tasks, answers, |i, r: &BenchRow| {
             eprintln!(
-                "  {}/{}: {} ×{} Δx seed {}: {} steps, {:.0} s{}",
+                "  {}/{}: {} ×{:.3} Δx seed {}: {} steps, {:.0} s{}",
                 i + 1,
                 tasks.len(),
                 r.sweep,
