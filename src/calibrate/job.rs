@@ -294,7 +294,7 @@ fn write_folder(
 /// validation that cannot run is a warning, not a failed calibration.
 fn validate_best(cfg: &crate::config::Config, vdir: &std::path::Path) -> Result<(), String> {
     eprintln!("validating the best parameters (quick) …");
-    let answers = crate::farm::Answers::open(&vdir.join("answers")).ok();
+    let answers = crate::farm::Answers::of_output(vdir).ok();
     match crate::validate::validate(cfg, &crate::validate::Plan::new(true), answers.as_ref()) {
         Ok(v) => {
             let md = crate::validate::document(&v, true);

@@ -69,7 +69,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
     } else {
         bench::plan(a.quick, &cfg)
     };
-    let answers = match dropcal::farm::Answers::open(&out.join("answers")) {
+    let answers = match dropcal::farm::Answers::of_output(&out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };

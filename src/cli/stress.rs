@@ -59,7 +59,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
         "{} runs of {t_end} s (long sweep: its own length) …",
         runs.len()
     );
-    let answers = match dropcal::farm::Answers::open(&out.join("answers")) {
+    let answers = match dropcal::farm::Answers::of_output(&out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };

@@ -57,7 +57,7 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/validate-{dim}d")));
-    let answers = match Answers::open(&out.join("answers")) {
+    let answers = match Answers::of_output(&out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };
@@ -133,7 +133,7 @@ fn rayleigh_sweep(
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/rayleigh-{dim}d")));
-    let answers = match Answers::open(&out.join("answers")) {
+    let answers = match Answers::of_output(&out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };

@@ -47,6 +47,12 @@ impl Answers {
         })
     }
 
+    /// The answers of the job whose output folder is `out`: its `answers/` (created if
+    /// missing), the one place that name is chosen.
+    pub fn of_output(out: &Path) -> Result<Self, String> {
+        Self::open(&out.join("answers"))
+    }
+
     fn path_of<W: Work>(&self, task_bytes: &[u8]) -> PathBuf {
         let mut text = format!(
             "dropcal {} {} {}\n",

@@ -65,41 +65,15 @@ fn an_interrupted_convergence_study_resumes_with_what_finished() {
 fn bench_refuses_bad_input_before_it_runs() {
     let out = tmp("bench-bad");
     let o = out.to_str().unwrap();
-    for (args, needle) in [
-        (
-            vec!["bench", "--dim", "2", "--mass=-3", "--out", o],
-            "--mass",
-        ),
-        (
-            vec![
-                "bench",
-                "--dim",
-                "2",
-                "--convergence",
-                "--seeds",
-                "1",
-                "--out",
-                o,
-            ],
-            "--seeds",
-        ),
-        (
-            vec!["bench", "--dim", "2", "--set", "sph.h=0", "--out", o],
-            "sph.h",
-        ),
-        (
-            vec![
-                "bench",
-                "--dim",
-                "2",
-                "--data",
-                "/nonexistent.csv",
-                "--out",
-                o,
-            ],
-            "/nonexistent.csv",
-        ),
-    ] {
+    let bad: [(&[&str], &str); 4] = [
+        (&["--mass=-3"], "--mass"),
+        (&["--convergence", "--seeds", "1"], "--seeds"),
+        (&["--set", "sph.h=0"], "sph.h"),
+        (&["--data", "/nonexistent.csv"], "/nonexistent.csv"),
+    ];
+    for (extra, needle) in bad {
+        let mut args = vec!["bench", "--dim", "2", "--out", o];
+        args.extend_from_slice(extra);
         let (code, _, err) = dropcal(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
