@@ -32,6 +32,11 @@ pub struct ValidateArgs {
     /// with --rayleigh: how long each drop is followed, in periods of its mean-field frequency
     #[arg(long, requires = "rayleigh", default_value_t = 8.0)]
     periods: f64,
+    /// with --rayleigh: how long each drop relaxes before the kick (s), never less than the
+    /// agitated start's `sph.nu_start_until_s` [default: the full plan's 0.02]: the kick needs
+    /// a drop whose particle-scale motion has died (the sweep's energy columns show it)
+    #[arg(long, value_name = "S", requires = "rayleigh")]
+    relax: Option<f64>,
     #[command(flatten)]
     pub opts: ConfigArgs,
 }
@@ -128,6 +133,15 @@ fn rayleigh_sweep(
             a.periods
         ));
     }
+    let mut plan = validate::Plan::new(false);
+    if let Some(t) = a.relax {
+        if !(t.is_finite() && t > 0.0) {
+            return input_error(format!(
+                "--relax: the relaxation before the kick must be a positive time in s (got {t})"
+            ));
+        }
+        plan.rayleigh_relax = t;
+    }
     let dim = cfg.scene.dim;
     let out = a
         .out
@@ -139,7 +153,6 @@ fn rayleigh_sweep(
     };
     let started = std::time::Instant::now();
     eprintln!("the Rayleigh oscillation of {dim}D drops of {masses:?} mg at kicks {kicks:?} …");
-    let plan = validate::Plan::new(false);
     let s = match pool.install(|| {
         validate::rayleigh_sweep(cfg, &plan, &masses, &kicks, a.periods, Some(&answers))
     }) {

@@ -46,6 +46,7 @@ use crate::sph::sim::Simulation;
 use crate::sph::vector::Vector;
 use serde::{Deserialize, Serialize};
 
+mod energy_budget;
 mod equilibrium;
 mod judge;
 mod laplace;
@@ -56,6 +57,7 @@ mod retention;
 mod rounding;
 mod surface_energy;
 
+pub use energy_budget::*;
 pub use equilibrium::*;
 pub use judge::*;
 pub use laplace::*;

@@ -19,6 +19,10 @@ pub struct Rayleigh {
     pub fit: Option<DampedFit>,
     /// deformation samples (t s, value)
     pub series: Vec<(f64, f64)>,
+    /// where the kick's energy goes, read at each deformation sample ([`EnergyBudget`]); None
+    /// without an SI reading of the strengths (and in records older than it)
+    #[serde(default)]
+    pub energy: Option<EnergyBudget>,
 }
 
 /// A damped cosine y = b + e^(−γt) (A cos ωt + B sin ωt), t from the first sample, fitted to
@@ -253,13 +257,43 @@ fn rayleigh_d<const D: usize>(
     };
     step_to(&mut sim, t_relax)?;
     let sigma_energy = drop_sigma_energy(&sim, &cfg, r_eq);
+    let pair = s_ff_si(&cfg).map(|s| PairPotential {
+        s,
+        profile: sim.params.ff_profile,
+        h: sim.params.kernel.h(),
+    });
+    // the velocities at the step's time, v_{n+1/2} + ½Δt a_{n+1}, and the summation density of
+    // its positions (the step ends with both)
+    let reading = |sim: &Simulation<D>, t: f64| {
+        pair.map(|pair| {
+            let f = &sim.fluid;
+            let half = 0.5 * sim.dt();
+            let vel: Vec<Vector<D>> = f
+                .vel_half
+                .iter()
+                .zip(&f.acc)
+                .map(|(v, a)| std::array::from_fn(|d| v[d] + half * a[d]))
+                .collect();
+            let m = sim.params.m_fluid;
+            let (kinetic_affine, kinetic_rest) = affine_split(&f.pos, &vel, m);
+            EnergySample {
+                t,
+                kinetic_affine,
+                kinetic_rest,
+                potential: potential_energy(&f.pos, &f.rho, m, &pair, &sim.params.eos),
+            }
+        })
+    };
+    let before_kick = reading(&sim, 0.0);
     let c = com(&sim.fluid.pos);
+    let mut kick_energy = 0.0;
     for i in 0..sim.fluid.len() {
         let mut v = [0.0; D];
         for d in 0..D - 1 {
             v[d] = -eps * (sim.fluid.pos[i][d] - c[d]) / (D - 1) as f64;
         }
         v[D - 1] = eps * (sim.fluid.pos[i][D - 1] - c[D - 1]);
+        kick_energy += 0.5 * sim.params.m_fluid * v.iter().map(|x| x * x).sum::<f64>();
         for (d, vd) in v.iter().enumerate() {
             sim.fluid.vel_half[i][d] += vd;
             sim.fluid.vel[i][d] += vd;
@@ -267,13 +301,16 @@ fn rayleigh_d<const D: usize>(
     }
     let every = (t_obs / 200.0).max(cfg.sph.dt);
     let mut series = vec![(0.0, deformation(&sim.fluid.pos))];
+    let mut energy: Vec<EnergySample> = reading(&sim, 0.0).into_iter().collect();
     let t0 = sim.time();
     let mut next = t0 + every;
     while sim.time() < t0 + t_obs - 1e-6 * cfg.sph.dt {
         sim.step().map_err(|e| e.to_string())?;
         if sim.time() >= next {
             next += every;
-            series.push((sim.time() - t0, deformation(&sim.fluid.pos)));
+            let t = sim.time() - t0;
+            series.push((t, deformation(&sim.fluid.pos)));
+            energy.extend(reading(&sim, t));
         }
     }
     let (t, y): (Vec<f64>, Vec<f64>) = series.iter().copied().unzip();
@@ -291,6 +328,11 @@ fn rayleigh_d<const D: usize>(
         omega0: (omega_d * omega_d + gamma * gamma).sqrt(),
         fit,
         series,
+        energy: before_kick.map(|before_kick| EnergyBudget {
+            kick: kick_energy,
+            before_kick,
+            series: energy,
+        }),
     })
 }
 

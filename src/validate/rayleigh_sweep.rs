@@ -180,7 +180,10 @@ pub fn rayleigh_sweep_markdown(s: &RayleighSweep) -> String {
         "# Rayleigh sweep ({}D)\n\nEach free drop relaxed for {} s, kicked with an l = 2 strain rate ε = kick × {} of its \
          mean-field frequency (σ_kb = {:.4} N/m) and followed for {} of its mean-field periods; a damped cosine fitted \
          to its deformation gives ω₀ = √(ω_d² + γ²). σ_E is the drop's own energy-route tension just before the kick; \
-         σ_dyn = ω₀²ρR³/{} is the tension the measured frequency implies; γ_visc = {}ν/R² the viscous decay rate{}.\n\n",
+         σ_dyn = ω₀²ρR³/{} is the tension the measured frequency implies; γ_visc = {}ν/R² the viscous decay rate{}. \
+         The energy columns are fractions of the kick's energy: the mode's loss 1 − e^(−2γT) over the observation T, the change of \
+         the total (kinetic + Tait + pair potential) and the rise of the kinetic energy about the best affine velocity field \
+         (the particle-scale motion; mean over the last fifth against before the kick).\n\n",
         s.dim,
         s.t_relax,
         RAYLEIGH_KICK,
@@ -193,8 +196,8 @@ pub fn rayleigh_sweep_markdown(s: &RayleighSweep) -> String {
         )),
     );
     out.push_str(
-        "| mass (mg) | R (mm) | R/h | kick | ε (1/s) | periods (above the residual) | residual | deformation at the kick → settled | f₀ (Hz) | γ (1/s) | σ_E (N/m) | f(σ_E) (Hz) | f₀/f(σ_E) | σ_dyn (N/m) | σ_dyn/σ_E | γ_visc (1/s) | γ/γ_visc |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| mass (mg) | R (mm) | R/h | kick | ε (1/s) | periods (above the residual) | residual | deformation at the kick → settled | f₀ (Hz) | γ (1/s) | σ_E (N/m) | f(σ_E) (Hz) | f₀/f(σ_E) | σ_dyn (N/m) | σ_dyn/σ_E | γ_visc (1/s) | γ/γ_visc | mode lost | total change | particle-scale rise |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let f = |v: f64, p: usize| {
         if v.is_finite() {
@@ -229,8 +232,10 @@ pub fn rayleigh_sweep_markdown(s: &RayleighSweep) -> String {
         let sdyn = dynamic_sigma(s.dim, r.omega0, s.rho0, r.radius_m);
         let gv =
             s.nu.map_or(f64::NAN, |nu| viscous_decay(s.dim, nu, r.radius_m));
+        let t_obs = r.series.last().map_or(f64::NAN, |p| p.0);
+        let budget = r.energy.as_ref().and_then(EnergyBudget::summary);
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} ({}) | {} % | {} → {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} ({}) | {} % | {} → {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             r.mass_mg,
             f(1e3 * r.radius_m, 2),
             f(r.radius_m / s.h_m, 2),
@@ -250,6 +255,9 @@ pub fn rayleigh_sweep_markdown(s: &RayleighSweep) -> String {
             f(sdyn / r.sigma_energy, 3),
             f(gv, 2),
             f(r.gamma / gv, 1),
+            f(1.0 - (-2.0 * r.gamma * t_obs).exp(), 2),
+            f(budget.map_or(f64::NAN, |b| b.total_change), 3),
+            f(budget.map_or(f64::NAN, |b| b.rest_rise), 3),
         ));
     }
     out

@@ -74,18 +74,7 @@ pub fn surface_energy<const D: usize>(
     if inner.is_empty() {
         return None;
     }
-    let grid = CellGrid::build(pos, pair.h);
-    let share: Vec<f64> = (0..pos.len())
-        .map(|i| {
-            let mut u = 0.0;
-            grid.for_each_within(&pos[i], pair.h, |j, r| {
-                if j as usize != i {
-                    u += pair.u(r);
-                }
-            });
-            m * eos.internal_energy(rho[i]) + 0.5 * u
-        })
-        .collect();
+    let share = energy_shares(pos, rho, m, pair, eos);
     let n = inner.len() as f64;
     let eps = inner.iter().map(|&i| share[i]).sum::<f64>() / n;
     let rho_bulk = inner.iter().map(|&i| rho[i]).sum::<f64>() / n;
@@ -97,6 +86,29 @@ pub fn surface_energy<const D: usize>(
     };
     let excess = share.iter().sum::<f64>() - pos.len() as f64 * eps;
     Some((excess / area, eps, radius))
+}
+
+/// Each particle's share of the potential energy (J, J/m in 2D): its Tait energy m e(ρᵢ) and
+/// half of each of its pairs' U(rᵢⱼ), so that the shares add up to the whole.
+pub fn energy_shares<const D: usize>(
+    pos: &[Vector<D>],
+    rho: &[f64],
+    m: f64,
+    pair: &PairPotential,
+    eos: &Tait,
+) -> Vec<f64> {
+    let grid = CellGrid::build(pos, pair.h);
+    (0..pos.len())
+        .map(|i| {
+            let mut u = 0.0;
+            grid.for_each_within(&pos[i], pair.h, |j, r| {
+                if j as usize != i {
+                    u += pair.u(r);
+                }
+            });
+            m * eos.internal_energy(rho[i]) + 0.5 * u
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -280,6 +280,56 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     std::fs::remove_dir_all(&out).ok();
 }
 
+/// The Rayleigh run's energy budget against the conservation law: a 2D drop cooled by a
+/// viscous start (ν = 1e-5 for 0.02 s) and kicked, followed for 3 periods with ν = 1e-9, keeps
+/// its total energy (kinetic + Tait + pair potential) to 0.4 % of the kick's energy
+/// (measured −0.004) while the mode passes 0.52 of it into particle-scale motion; the same
+/// drop with ν = 1e-5 loses 1.38 kicks' worth (the kick and the start's remaining motion).
+/// A potential that is not the forces' (or a split that is not orthogonal) fails the first.
+#[test]
+fn the_rayleigh_budget_conserves_energy_without_viscosity_and_loses_it_with() {
+    let cfg = |nu: &str| {
+        dropcal::config::Config::resolve(
+            Some(2),
+            None,
+            &[
+                "sph.viscosity=\"laminar\"".to_string(),
+                format!("sph.nu={nu}"),
+                "sph.nu_start=1e-5".to_string(),
+                "sph.nu_start_until_s=0.02".to_string(),
+            ],
+        )
+        .unwrap()
+    };
+    let run = |nu: &str| {
+        let task = validate::RayleighTask {
+            base: cfg(nu),
+            mass_mg: 10.0,
+            kick: 1.0,
+            t_relax: 0.02,
+            periods: 3.0,
+        };
+        let r = dropcal::farm::Work::run(&task)
+            .rayleigh
+            .expect("the run finishes");
+        let e = r
+            .energy
+            .expect("the thesis's 2D strengths have an SI reading");
+        assert_eq!(e.series.len(), r.series.len());
+        for x in &e.series {
+            assert!(x.kinetic_affine >= 0.0 && x.kinetic_rest >= 0.0, "{x:?}");
+        }
+        e.summary().expect("the kick adds energy")
+    };
+    let inviscid = run("1e-9");
+    assert!(
+        inviscid.total_change.abs() < 0.01 && inviscid.rest_rise > 0.3,
+        "{inviscid:?}"
+    );
+    let viscous = run("1e-5");
+    assert!(viscous.total_change < -1.0, "{viscous:?}");
+}
+
 /// `validate --rayleigh`: each drop at each kick, the table and the record (read back by its
 /// own type); bad input is refused before anything runs.
 #[test]
@@ -312,6 +362,12 @@ fn the_rayleigh_sweep_writes_its_record_and_rejects_bad_input() {
         "the thesis's 2D set has the artificial viscosity"
     );
     assert!((s.runs[1].eps / s.runs[0].eps - 2.0).abs() < 1e-12);
+    assert!(
+        s.t_relax == 0.02
+            && s.runs
+                .iter()
+                .all(|r| r.rayleigh.as_ref().is_some_and(|r| r.energy.is_some()))
+    );
     for run in &s.runs {
         let r = run.rayleigh.as_ref().expect("both runs finish");
         assert!(r.sigma_energy > 0.0, "σ_E {}", r.sigma_energy);
@@ -334,6 +390,11 @@ fn the_rayleigh_sweep_writes_its_record_and_rejects_bad_input() {
             "--kicks: kick strengths must be positive",
         ),
         (&["--rayleigh", "10", "--periods", "0"], "--periods"),
+        (
+            &["--rayleigh", "10", "--relax", "0"],
+            "--relax: the relaxation before the kick must be a positive time",
+        ),
+        (&["--relax", "0.1"], "--rayleigh"),
         (&["--rayleigh", "10", "--quick"], "--quick"),
     ];
     for (extra, needle) in bad {
