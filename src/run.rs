@@ -50,6 +50,9 @@ pub struct Sample {
     pub vcom: Vec<f64>,
     /// kinetic energy ½Σm|v|² (J, or J/m per unit depth in 2D)
     pub kinetic: f64,
+    /// its particle-scale part: the kinetic energy about the best affine velocity field
+    /// ([`measure::motion::affine_split`]), what no drop-scale motion carries (J, J/m in 2D)
+    pub kinetic_particle: f64,
     /// max(ρ/ρ₀ − 1) over the fluid
     pub max_compression: f64,
     /// max |ρ/ρ₀ − 1| over the fluid (dominated by the free surface's density deficit)
@@ -356,6 +359,7 @@ pub fn sample<const D: usize>(
         com: com.to_vec(),
         vcom: vcom.to_vec(),
         kinetic: ke,
+        kinetic_particle: measure::motion::affine_split(&f.pos, &f.vel, m).1,
         max_compression: cmax,
         max_abs_rho_err: emax,
         contact_low: lo,
@@ -719,6 +723,7 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
     header.extend(
         [
             "kinetic_J",
+            "kinetic_particle_J",
             "max_compression",
             "max_abs_rho_err",
             "contact_low_m",
@@ -739,6 +744,7 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
         r.extend(
             [
                 s.kinetic,
+                s.kinetic_particle,
                 s.max_compression,
                 s.max_abs_rho_err,
                 s.contact_low,
@@ -872,6 +878,7 @@ mod tests {
                     com: vec![0.0, 0.0, -speed * (t - 0.05).max(0.0) + wobble],
                     vcom: vec![0.0; 3],
                     kinetic: 0.0,
+                    kinetic_particle: 0.0,
                     max_compression: 0.0,
                     max_abs_rho_err: 0.0,
                     contact_low: 0.0,

@@ -476,6 +476,7 @@ mod tests {
                 com: vec![0.0; 2],
                 vcom: vec![0.0; 2],
                 kinetic: e,
+                kinetic_particle: 0.0,
                 max_compression: 0.0,
                 max_abs_rho_err: 0.0,
                 contact_low: 0.0,

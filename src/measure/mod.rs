@@ -21,6 +21,7 @@ pub mod drop_shape;
 pub mod first_layer;
 pub mod job;
 pub mod kernel;
+pub mod motion;
 pub mod status;
 pub mod synthetic;
 pub mod young_laplace;

@@ -1,6 +1,7 @@
 //! The Rayleigh l = 2 oscillation of a relaxed free drop kicked with an l = 2 flow.
 
 use super::*;
+use crate::measure::motion::affine_split;
 
 /// The Rayleigh check's result.
 #[derive(Clone, Debug, Serialize, Deserialize)]

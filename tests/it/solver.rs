@@ -435,6 +435,25 @@ fn outputs_are_written_with_the_resolved_config() {
         "{summary}"
     );
     assert_eq!(summary["steps"], 1000);
+    // the particle-scale kinetic energy is a part of the whole, and the collapsing block's
+    // corners give it some
+    let ts = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let head: Vec<&str> = ts.lines().next().unwrap().split(',').collect();
+    let col = |k: &str| head.iter().position(|h| *h == k).unwrap();
+    let (ke, kp) = (col("kinetic_J"), col("kinetic_particle_J"));
+    let last: Vec<f64> = ts
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert!(
+        last[kp] > 0.0 && last[kp] <= last[ke] * (1.0 + 1e-12),
+        "{} of {}",
+        last[kp],
+        last[ke]
+    );
     let csv = std::fs::read_to_string(dir.join("particles_final.csv")).unwrap();
     assert!(csv.starts_with("x,y,"));
     assert!(csv.contains(",fluid,") && csv.contains(",wall,"));
