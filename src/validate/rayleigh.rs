@@ -383,6 +383,24 @@ pub fn rayleigh_check(
             )
         })
         .unwrap_or_default();
+    let budget = r
+        .energy
+        .as_ref()
+        .and_then(|e| Some((e, e.summary()?)))
+        .map(|(e, b)| {
+            format!(
+                "; energy (in kicks): particle-scale {:.3} before the kick, total change {:.3}, particle-scale rise {:.3}{}",
+                e.before_kick.kinetic_rest / b.kick,
+                b.total_change,
+                b.rest_rise,
+                if e.before_kick.kinetic_rest > b.kick || b.total_change.abs() > 1.0 {
+                    " (a drop not at rest: the mode is read beside motion larger than its own; docs/physics.md, finding 19)"
+                } else {
+                    ""
+                }
+            )
+        })
+        .unwrap_or_default();
     Check::ratio(
         format!(
             "Rayleigh l = 2 frequency ω₀ = √(ω_d² + γ²) / the one {sigma_name} predicts, {} mg",
@@ -393,7 +411,7 @@ pub fn rayleigh_check(
         "1/s",
         (0.85, 1.15),
         format!(
-            "{:.0} Hz vs {:.0} Hz with {sigma_name}{other}; water would give {:.0} Hz; γ = {:.0}/s; {fit}",
+            "{:.0} Hz vs {:.0} Hz with {sigma_name}{other}; water would give {:.0} Hz; γ = {:.0}/s; {fit}{budget}",
             hz(r.omega0),
             hz(pred),
             hz(rayleigh_omega(dim, WATER_SIGMA, rho0, r.radius_m)),
