@@ -1,5 +1,6 @@
 //! Where a Rayleigh mode's energy goes. The fluid's kinetic energy is split into the part of
-//! the best affine velocity field u + A(x − c) (least squares over the particles) and the rest:
+//! the best affine velocity field u + A(x − c) (least squares over the particles,
+//! [`crate::measure::motion`]) and the rest:
 //! the l = 2 mode's potential flow of a drop is linear in x (so is any rigid motion), so the
 //! affine part holds the mode and the rest is the particle-scale motion no continuum mode of
 //! the drop carries. Beside it the potential energy E_p = Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ), whose
@@ -10,7 +11,8 @@
 use super::*;
 use crate::sph::eos::Tait;
 
-/// One reading of the budget ([`affine_split`](crate::measure::motion::affine_split) for the kinetic parts) (J; J/m per unit depth in 2D).
+/// One reading of the budget (J; J/m per unit depth in 2D), its kinetic parts split by
+/// [`affine_split`](crate::measure::motion::affine_split).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct EnergySample {
     /// time since the kick (s)
