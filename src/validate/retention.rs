@@ -19,6 +19,12 @@ pub struct Retention {
     /// largest fluid speed over the run's samples / c
     pub mach: f64,
     pub stable: bool,
+    /// the particle-scale speed √(2 E_k,particle / M) at the end (m/s; the kinetic energy about
+    /// the best affine velocity field, [`crate::measure::motion`]): a droplet whose particles
+    /// still move at a fair fraction of a m/s is hot, one near zero a still arrangement
+    /// (docs/physics.md, finding 19); NaN in records older than it
+    #[serde(default = "nan")]
+    pub particle_speed_m_s: f64,
 }
 
 /// The retention run ([`retention`]) as a farm task.
@@ -95,6 +101,10 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
         f64::NAN
     };
     let mass = n as f64 * cfg.scene.particle_mass_kg;
+    let particle_speed = res
+        .samples
+        .last()
+        .map_or(f64::NAN, |s| (2.0 * s.kinetic_particle / mass).sqrt());
     Ok(Retention {
         mass_mg,
         status: res.summary.status.clone(),
@@ -106,7 +116,16 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
         interior_density_error: dens,
         mach: vmax / cfg.fluid.c,
         stable: res.summary.stable,
+        particle_speed_m_s: particle_speed,
     })
+}
+
+/// The retention row's word on how still the droplet's particles are at the end.
+fn particle_note(r: &Retention) -> String {
+    format!(
+        "particle-scale speed at the end {:.1} mm/s (docs/physics.md, finding 19)",
+        1e3 * r.particle_speed_m_s
+    )
 }
 
 /// cos θR − cos θA: the contact-angle hysteresis that can hold a droplet on a wall.
@@ -161,7 +180,7 @@ pub fn retention_checks(
             "",
             (0.5 / 1.3, 3.0 / 1.3),
             format!(
-                "w = {:.2} mm; θR {:.1}°, θA {:.1}°; published k ≈ 1–1.6{with_other}{}{}",
+                "w = {:.2} mm; θR {:.1}°, θA {:.1}°; published k ≈ 1–1.6{with_other}{}{}; {}",
                 r.width_m * 1e3,
                 r.receding_deg.unwrap_or(f64::NAN),
                 r.advancing_deg.unwrap_or(f64::NAN),
@@ -177,7 +196,8 @@ pub fn retention_checks(
                     "; θR ≥ θA: no hysteresis, so something else (pinning) holds the droplet"
                 } else {
                     ""
-                }
+                },
+                particle_note(r),
             ),
         );
         if !held {
@@ -198,11 +218,12 @@ pub fn retention_checks(
             "",
             (0.8, 1.25),
             if held {
-                "exact for a retained 2D droplet".to_string()
+                format!("exact for a retained 2D droplet; {}", particle_note(r))
             } else {
                 format!(
-                    "not retained ({})",
-                    r.status.as_deref().unwrap_or("no status")
+                    "not retained ({}); {}",
+                    r.status.as_deref().unwrap_or("no status"),
+                    particle_note(r)
                 )
             },
         );

@@ -429,6 +429,14 @@ fn the_density_check_tells_a_stiff_fluid_from_a_soft_one() {
     assert!(soft.interior_density_error > 0.01, "{soft:?}");
     assert!(stiff.interior_density_error < 0.01, "{stiff:?}");
     assert!(stiff.mach < soft.mach);
+    // the particle-scale speed is an rms of part of the motion: above zero in a 0.02 s old
+    // block, below the largest speed
+    for (r, c) in [(&soft, 15.0), (&stiff, 60.0)] {
+        assert!(
+            r.particle_speed_m_s > 0.0 && r.particle_speed_m_s <= r.mach * c,
+            "{r:?}"
+        );
+    }
 }
 
 /// The 2D block test of a liquid: the thesis's 2D table with α_Π = 0.1 stays a square after
