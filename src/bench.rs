@@ -497,6 +497,14 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
 }
 
 /// The table as Markdown.
+/// A factor for a table: three decimals at most, trailing zeros dropped (2.9999999999999996 → 3,
+/// 0.6666… → 0.667, 2.5 → 2.5).
+fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 pub fn markdown(rows: &[BenchRow]) -> String {
     let mut s = String::from(
         "| sweep | Δx factor | h/Δx | Δt/CFL | fluid particles | steps | wall (s) | steps/s | particle-steps/s | status | θR (°) | θA (°) | dev. from experiment (%) | |Δθ| from finest (°) | Pareto |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -510,8 +518,8 @@ pub fn markdown(rows: &[BenchRow]) -> String {
         s += &format!(
             "| {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {:.3e} | {} | {} | {} | {} | {} | {} |\n",
             r.sweep,
-            r.spacing_factor,
-            r.h_over_dx,
+            short(r.spacing_factor),
+            short(r.h_over_dx),
             r.dt_over_cfl
                 .map(|f| f.to_string())
                 .unwrap_or_else(|| "adaptive".into()),
@@ -555,8 +563,8 @@ pub fn write(out: &Path, rows: &[BenchRow], title: &str, t_end: f64) -> Result<(
         .filter_map(|r| {
             r.diff_finest_deg.map(|e| {
                 let label = match (r.sweep.as_str(), r.dt_over_cfl) {
-                    ("spacing", _) => format!("Δx×{}", r.spacing_factor),
-                    ("support", _) => format!("h = {}Δx", r.h_over_dx),
+                    ("spacing", _) => format!("Δx×{}", short(r.spacing_factor)),
+                    ("support", _) => format!("h = {}Δx", short(r.h_over_dx)),
                     ("convergence", _) => format!("Δx×{:.3} seed {}", r.spacing_factor, r.seed),
                     (_, Some(f)) => format!("Δt = {f} CFL"),
                     _ => "adaptive Δt".into(),
@@ -592,6 +600,15 @@ pub fn write(out: &Path, rows: &[BenchRow], title: &str, t_end: f64) -> Result<(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn factors_print_short() {
+        assert_eq!(short(2.9999999999999996), "3");
+        assert_eq!(short(2.0 / 3.0), "0.667");
+        assert_eq!(short(2.5), "2.5");
+        assert_eq!(short(1.0), "1");
+        assert_eq!(short(0.5), "0.5");
+    }
 
     #[test]
     fn a_finer_spacing_keeps_mass_and_mean_field_tension() {
