@@ -496,7 +496,6 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
     }
 }
 
-/// The table as Markdown.
 /// A factor for a table: three decimals at most, trailing zeros dropped (2.9999999999999996 → 3,
 /// 0.6666… → 0.667, 2.5 → 2.5).
 fn short(x: f64) -> String {
@@ -505,6 +504,7 @@ fn short(x: f64) -> String {
     if s == "-0" { "0".into() } else { s.into() }
 }
 
+/// The table as Markdown.
 pub fn markdown(rows: &[BenchRow]) -> String {
     let mut s = String::from(
         "| sweep | Δx factor | h/Δx | Δt/CFL | fluid particles | steps | wall (s) | steps/s | particle-steps/s | status | θR (°) | θA (°) | dev. from experiment (%) | |Δθ| from finest (°) | Pareto |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",

@@ -6,7 +6,8 @@
 
 use crate::sph::vector::Vector;
 
-fn mean<const D: usize>(v: &[Vector<D>]) -> Vector<D> {
+/// The mean of a set of vectors: the centre of equal-mass particles, or their mean velocity.
+pub fn mean<const D: usize>(v: &[Vector<D>]) -> Vector<D> {
     let mut c = [0.0; D];
     for p in v {
         for d in 0..D {

@@ -2,15 +2,8 @@
 
 use super::*;
 
-pub(super) fn com<const D: usize>(pos: &[Vector<D>]) -> Vector<D> {
-    let mut c = [0.0; D];
-    for p in pos {
-        for d in 0..D {
-            c[d] += p[d];
-        }
-    }
-    c.map(|v| v / pos.len() as f64)
-}
+/// The centre of mass of equal-mass particles.
+pub(super) use crate::measure::motion::mean as com;
 
 /// The particles within half the equivalent radius `r_eq` of the centre of mass: the
 /// interior, away from the surface, where pressures and densities are read.
@@ -156,6 +149,19 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> (f64, f64
     (pe, pm, de)
 }
 
+/// The fluid–fluid pair potential of `sim` in SI units, None if the strengths have no SI
+/// reading.
+pub(super) fn drop_pair_potential<const D: usize>(
+    sim: &Simulation<D>,
+    cfg: &Config,
+) -> Option<PairPotential> {
+    s_ff_si(cfg).map(|s| PairPotential {
+        s,
+        profile: sim.params.ff_profile,
+        h: sim.params.kernel.h(),
+    })
+}
+
 /// The energy route's σ (N/m) of the free drop `sim` as it is now ([`surface_energy`]; `r_eq`
 /// its equivalent radius), NaN if the strengths have no SI reading or the drop has no interior.
 pub(super) fn drop_sigma_energy<const D: usize>(
@@ -163,13 +169,8 @@ pub(super) fn drop_sigma_energy<const D: usize>(
     cfg: &Config,
     r_eq: f64,
 ) -> f64 {
-    s_ff_si(cfg)
-        .and_then(|s| {
-            let pair = PairPotential {
-                s,
-                profile: sim.params.ff_profile,
-                h: sim.params.kernel.h(),
-            };
+    drop_pair_potential(sim, cfg)
+        .and_then(|pair| {
             let f = &sim.fluid;
             surface_energy(
                 &f.pos,

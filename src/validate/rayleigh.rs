@@ -258,11 +258,7 @@ fn rayleigh_d<const D: usize>(
     };
     step_to(&mut sim, t_relax)?;
     let sigma_energy = drop_sigma_energy(&sim, &cfg, r_eq);
-    let pair = s_ff_si(&cfg).map(|s| PairPotential {
-        s,
-        profile: sim.params.ff_profile,
-        h: sim.params.kernel.h(),
-    });
+    let pair = drop_pair_potential(&sim, &cfg);
     // the velocities at the step's time, v_{n+1/2} + ½Δt a_{n+1}, and the summation density of
     // its positions (the step ends with both)
     let reading = |sim: &Simulation<D>, t: f64| {
