@@ -144,6 +144,15 @@ pub struct SphConfig {
     /// times their neighbours' kernel-weighted mean velocity relative to theirs
     /// ([`crate::sph::xsph`])
     pub xsph: f64,
+    /// the pairwise thermostat's target velocity spread v_T per component (m/s; 0 = none): the
+    /// fluid pairs get the dissipative and random forces of dissipative particle dynamics, which
+    /// hold the particles' agitation about the local flow at v_T ([`crate::sph::thermostat`])
+    #[serde(default)]
+    pub thermostat_v: f64,
+    /// the thermostat's dissipative rate Γ of one pair at zero distance (1/s; needed with
+    /// `thermostat_v` > 0)
+    #[serde(default)]
+    pub thermostat_rate: f64,
     /// clamp the fluid's Tait pressure at zero: a summation density reads low at the free
     /// surface (down to about an eighth at a block corner), and the Tait law turns that deficit
     /// into a tension the pair force already models (false: the thesis's unclamped pressure)
@@ -413,6 +422,8 @@ impl Config {
                 delta: 0.0,
                 shifting: 0.0,
                 xsph: 0.0,
+                thermostat_v: 0.0,
+                thermostat_rate: 0.0,
                 clamp_negative_pressure: false,
                 exact_sums: true,
                 lane_forces: false,
@@ -584,6 +595,21 @@ impl Config {
             ("surface.core_fw", self.surface.core_fw, 0.9),
         ] {
             in_range(n, v, 0.0, hi)?;
+        }
+        non_negative("sph.thermostat_v", self.sph.thermostat_v)?;
+        non_negative("sph.thermostat_rate", self.sph.thermostat_rate)?;
+        if self.sph.thermostat_v > 0.0 {
+            if self.sph.thermostat_rate <= 0.0 {
+                return Err(invalid(format!(
+                    "sph.thermostat_rate must be > 0 when sph.thermostat_v = {} asks for a thermostat",
+                    self.sph.thermostat_v
+                )));
+            }
+            if self.sph.lane_forces {
+                return Err(invalid(
+                    "sph.thermostat_v > 0 needs sph.lane_forces = false: the lane form has no thermostat",
+                ));
+            }
         }
         if self.sph.delta > 0.0 && self.sph.density != crate::sph::density::DensityKind::Continuity
         {
@@ -933,6 +959,34 @@ mod tests {
                 .unwrap_err()
                 .to_string();
             assert!(e.contains(key), "{set}: {e}");
+        }
+        for (sets, want) in [
+            (
+                &["sph.thermostat_v=-0.1"][..],
+                "sph.thermostat_v must be ≥ 0",
+            ),
+            (
+                &["sph.thermostat_v=0.01"][..],
+                "sph.thermostat_rate must be > 0 when sph.thermostat_v = 0.01",
+            ),
+            (
+                &["sph.thermostat_v=0.01", "sph.thermostat_rate=-1"][..],
+                "sph.thermostat_rate must be ≥ 0",
+            ),
+            (
+                &[
+                    "sph.thermostat_v=0.01",
+                    "sph.thermostat_rate=100",
+                    "sph.lane_forces=true",
+                ][..],
+                "sph.thermostat_v > 0 needs sph.lane_forces = false",
+            ),
+        ] {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            let e = Config::resolve(Some(3), None, &sets)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{sets:?}: {e}");
         }
         let e = Config::resolve(Some(3), None, &["run.relax_s=0.005".into()])
             .unwrap_err()

@@ -186,6 +186,11 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         delta: cfg.sph.delta,
         shifting: cfg.sph.shifting,
         xsph: cfg.sph.xsph,
+        thermostat: (cfg.sph.thermostat_v > 0.0).then_some(crate::sph::thermostat::Thermostat {
+            rate: cfg.sph.thermostat_rate,
+            v_t: cfg.sph.thermostat_v,
+            seed: cfg.scene.seed,
+        }),
         wet_rule: cfg.wall.wet_rule,
         wet_radius: cfg.wall.wet_radius_dx * sc.dx,
         wall_pressure_floor: cfg.wall.clamp_negative_pressure,

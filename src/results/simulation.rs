@@ -19,6 +19,9 @@ pub struct Plan {
     /// positions moved with the XSPH velocity ([`crate::sph::xsph`])
     #[serde(default)]
     pub xsph: bool,
+    /// the pairwise thermostat on the fluid pairs ([`crate::sph::thermostat`])
+    #[serde(default)]
+    pub thermostat: bool,
 }
 
 /// Why a run was stopped as unstable.

@@ -13,6 +13,7 @@ pub mod pairwise;
 pub mod particles;
 pub mod shifting;
 pub mod sim;
+pub mod thermostat;
 pub mod vector;
 pub mod viscosity;
 pub mod wall;

@@ -14,6 +14,7 @@ use super::momentum::pair_scalar;
 use super::neighbours::{CHUNK, CellGrid, PairList, grow};
 use super::pairwise::{PairProfile, ProfileFn};
 use super::particles::{Fluid, Wall};
+use super::thermostat::{Thermostat, pair_noise};
 use super::vector::{Vector, axpy, dot, is_finite, norm2, sub};
 use super::viscosity::Monaghan;
 use super::wall::{WallPressure, WetRule, extrapolated_pressure, wets_by_distance};
@@ -56,6 +57,8 @@ pub struct Params<const D: usize> {
     pub shifting: f64,
     /// XSPH coefficient ε (0 = none; see [`super::xsph`])
     pub xsph: f64,
+    /// the pairwise (DPD) thermostat on the fluid pairs (None = none; see [`super::thermostat`])
+    pub thermostat: Option<Thermostat>,
     pub wet_rule: WetRule,
     /// wet radius of the distance rule (m)
     pub wet_radius: f64,
@@ -312,6 +315,7 @@ impl<const D: usize> Simulation<D> {
             continuity: params.density == DensityKind::Continuity,
             shifting: params.shifting > 0.0,
             xsph: params.xsph > 0.0,
+            thermostat: params.thermostat.is_some(),
         };
         let mut wall = Wall::new(wall_pos);
         let wall_grid = CellGrid::build(&wall.pos, h * (1.0 + params.skin));
@@ -939,6 +943,8 @@ impl<const D: usize> Simulation<D> {
             inv_h,
         });
         let (fw, fluid) = (&self.fw, &self.fluid);
+        let (thermostat, step, inv_sqrt_dt) = (prm.thermostat, self.step, 1.0 / self.dt.sqrt());
+        let vel = &self.fluid.vel;
         // the lane form of the fluid pairs (the thesis's kernel and profile, which the
         // configuration checks)
         let lanes = lane_kernel(prm).map(|kernel| LaneTerms {
@@ -969,8 +975,17 @@ impl<const D: usize> Simulation<D> {
                     super::lanes::wide(|| {
                         crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                     });
-                    for (&[e, _], &v) in ff.upper().iter().zip(&sc.coef) {
-                        g[ff.cand[e as usize] as usize] = v;
+                    for (&[e, kk], &v) in ff.upper().iter().zip(&sc.coef) {
+                        let e = e as usize;
+                        g[ff.cand[e] as usize] = match &thermostat {
+                            Some(t) => {
+                                let (i, j) = (c * CHUNK + kk as usize, ff.j[e] as usize);
+                                let vr = dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]));
+                                let xi = pair_noise(t.seed, step, i, j);
+                                v + t.pair_scalar(vr, ff.r[e], inv_h, xi, inv_sqrt_dt)
+                            }
+                            None => v,
+                        };
                     }
                 }
                 if let Some(w) = &wall {
@@ -1231,8 +1246,10 @@ mod tests {
     /// each side, summed in list order (the form of eq. 3.22 before the third-law pass): they
     /// must agree bit for bit, for both force profiles, viscosity on and the wall wetted; with
     /// `slip` the wall pairs have no viscous term (`wall.slip`).
-    fn third_law_pass_matches_the_double_evaluation(profile: &str, slip: bool) {
+    fn third_law_pass_matches_the_double_evaluation(profile: &str, slip: bool, thermostat: bool) {
         let sets = [
+            format!("sph.thermostat_v={}", if thermostat { 0.02 } else { 0.0 }),
+            "sph.thermostat_rate=300".to_string(),
             format!("wall.slip={slip}"),
             "scene.mass_mg=10".to_string(),
             "sph.alpha_visc=0.3".to_string(),
@@ -1252,6 +1269,17 @@ mod tests {
         );
         let (prm, f, w) = (&sim.params, &sim.fluid, &sim.wall);
         let (k, visc, inv_h) = (prm.kernel, prm.visc, 1.0 / prm.kernel.h());
+        assert_eq!(sim.plan.thermostat, thermostat);
+        let noise = |i: usize, j: usize, vr: f64, r: f64| match &prm.thermostat {
+            Some(t) => t.pair_scalar(
+                vr,
+                r,
+                inv_h,
+                pair_noise(t.seed, sim.step, i, j),
+                1.0 / sim.dt.sqrt(),
+            ),
+            None => 0.0,
+        };
         let mut moving = 0;
         for i in 0..f.len() {
             let mut sum = [0.0; 3];
@@ -1263,7 +1291,7 @@ mod tests {
                 moving += usize::from(vr < 0.0);
                 let coef = f.p_rho2[i] + f.p_rho2[j] + visc.pi(vr, r * r, f.rho[i], f.rho[j]);
                 let s = -prm.m_fluid * coef * k.dw_dr(r) - prm.k_ff * prm.ff_profile.f(r * inv_h);
-                axpy(&mut sum, s / r, &rij);
+                axpy(&mut sum, s / r + noise(i, j, vr, r), &rij);
             }
             let (js, rs) = sim.fw.of(i);
             for (&j, &r) in js.iter().zip(rs) {
@@ -1290,17 +1318,24 @@ mod tests {
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_thesis_profile() {
-        third_law_pass_matches_the_double_evaluation("thesis", false);
+        third_law_pass_matches_the_double_evaluation("thesis", false, false);
+    }
+
+    /// The thermostat's pair term ([`super::thermostat`]) rides on the same stored gᵢⱼ: the
+    /// noise is the pair's, so the third law holds with it bit for bit.
+    #[test]
+    fn third_law_pass_matches_the_double_evaluation_with_the_thermostat() {
+        third_law_pass_matches_the_double_evaluation("thesis", false, true);
     }
 
     #[test]
     fn a_slip_wall_has_no_viscous_term() {
-        third_law_pass_matches_the_double_evaluation("thesis", true);
+        third_law_pass_matches_the_double_evaluation("thesis", true, false);
     }
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_tartakovsky_profile() {
-        third_law_pass_matches_the_double_evaluation("tartakovsky", false);
+        third_law_pass_matches_the_double_evaluation("tartakovsky", false, false);
     }
 
     /// XSPH's drift correction is the pair sum of [`super::xsph`] over each particle's list,
@@ -1349,5 +1384,61 @@ mod tests {
             total.iter().all(|t| t.abs() < 1e-12 * size),
             "{total:?} against {size}"
         );
+    }
+
+    /// The thermostat holds the particles' agitation at its v_T (the fluctuation–dissipation
+    /// relation of [`super::thermostat`]), whatever the drop's own start left in it, and moves
+    /// the centre of mass nowhere: a free 2D W3 drop with almost no viscosity, whose start
+    /// alone heats it to about 0.33 m/s, held at v_T = 0.02 m/s.
+    #[test]
+    fn the_thermostat_holds_its_temperature_and_conserves_momentum() {
+        let sets = [
+            "wall.enabled=false".to_string(),
+            "fluid.g=0".to_string(),
+            "sph.nu=1e-8".to_string(),
+            "sph.nu_start=1e-8".to_string(),
+            "sph.thermostat_v=0.02".to_string(),
+            "sph.thermostat_rate=300".to_string(),
+        ];
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/docs/physics/W3-core-pack-anneal-2d.toml"
+        );
+        let cfg = Config::resolve(Some(2), Some(std::path::Path::new(path)), &sets).unwrap();
+        let (mut sim, _) = crate::run::setup::<2>(&cfg).unwrap();
+        assert!(sim.plan.thermostat);
+        let m = sim.params.m_fluid;
+        let momentum = |sim: &Simulation<2>| {
+            let mut p = [0.0; 2];
+            for v in &sim.fluid.vel {
+                axpy(&mut p, m, v);
+            }
+            p
+        };
+        let p0 = momentum(&sim);
+        let (mut var, mut samples) = (0.0, 0);
+        while sim.t < 0.05 {
+            sim.step().unwrap();
+            if sim.t > 0.03 && sim.step % 100 == 0 {
+                let n = sim.fluid.len() as f64;
+                let mut mean = [0.0; 2];
+                for v in &sim.fluid.vel {
+                    axpy(&mut mean, 1.0 / n, v);
+                }
+                let s2: f64 = sim.fluid.vel.iter().map(|v| norm2(&sub(v, &mean))).sum();
+                var += s2 / (2.0 * n);
+                samples += 1;
+            }
+        }
+        let v_rms = (var / samples as f64).sqrt();
+        let p1 = momentum(&sim);
+        let scale = m * sim.fluid.len() as f64 * 0.02;
+        eprintln!(
+            "v_rms {v_rms} over {samples} samples, momentum {p0:?} -> {p1:?} against {scale}"
+        );
+        assert!((v_rms / 0.02 - 1.0).abs() < 0.03, "v_rms {v_rms}");
+        for d in 0..2 {
+            assert!((p1[d] - p0[d]).abs() < 1e-12 * scale, "{p0:?} -> {p1:?}");
+        }
     }
 }
