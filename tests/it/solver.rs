@@ -229,6 +229,12 @@ fn results_do_not_depend_on_thread_count_or_repetition() {
         "lanes: 1 vs 2 threads"
     );
     assert_ne!(l1, a, "the lane sums round differently");
+    // the thermostat's pair noise is the pair's, whoever evaluates it
+    let hot = ["sph.thermostat_v=0.05", "sph.thermostat_rate=200"];
+    let t1 = final_positions(1, &hot);
+    assert_eq!(t1, final_positions(2, &hot), "thermostat: 1 vs 2 threads");
+    assert_eq!(t1, final_positions(2, &hot), "thermostat: two runs");
+    assert_ne!(t1, a, "the thermostat moves the particles");
 }
 
 #[test]
