@@ -912,7 +912,8 @@ impl<const D: usize> Simulation<D> {
             });
     }
 
-    /// Fluid–fluid pair forces (thesis eq. 3.22): pressure, artificial viscosity, cohesion.
+    /// Fluid–fluid pair forces (thesis eq. 3.22): pressure, artificial viscosity, cohesion, and
+    /// the thermostat's dissipative and random pair terms when it is on ([`super::thermostat`]).
     /// Every pair term lies along rᵢⱼ, so it is one scalar gᵢⱼ times rᵢⱼ, and gᵢⱼ = gⱼᵢ
     /// (Newton's third law): it is evaluated once per pair, for j > i, then each particle sums
     /// gᵢⱼrᵢⱼ over its own list in the list's order, taking gⱼᵢ from its mate's evaluation.
