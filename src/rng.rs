@@ -12,11 +12,7 @@ impl SplitMix64 {
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
+        unit_interval(mix(self.0))
     }
 
     /// A Poisson(1) count, by inversion.
@@ -32,6 +28,21 @@ impl SplitMix64 {
         }
         k
     }
+}
+
+/// SplitMix64's output function: a bijective mix of the 64 bits of `z`, also a hash of a key
+/// (the thermostat's pair noise, [`crate::sph::thermostat::pair_noise`]).
+#[inline(always)]
+pub fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The top 53 bits of `z` as a uniform number in [0, 1).
+#[inline(always)]
+pub fn unit_interval(z: u64) -> f64 {
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 #[cfg(test)]

@@ -976,12 +976,17 @@ impl<const D: usize> Simulation<D> {
                     super::lanes::wide(|| {
                         crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                     });
-                    for (&[e, kk], &v) in ff.upper().iter().zip(&sc.coef) {
+                    for (n, (&[e, kk], &v)) in ff.upper().iter().zip(&sc.coef).enumerate() {
                         let e = e as usize;
                         g[ff.cand[e] as usize] = match &thermostat {
                             Some(t) => {
                                 let (i, j) = (c * CHUNK + kk as usize, ff.j[e] as usize);
-                                let vr = dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]));
+                                // the gather's vᵢⱼ·rᵢⱼ when the viscosity needed it
+                                let vr = if VISC {
+                                    sc.vr[n]
+                                } else {
+                                    dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]))
+                                };
                                 let xi = pair_noise(t.seed, step, i, j);
                                 v + t.pair_scalar(vr, ff.r[e], inv_h, xi, inv_sqrt_dt)
                             }

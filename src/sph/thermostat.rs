@@ -47,17 +47,12 @@ impl Thermostat {
 #[inline(always)]
 pub fn pair_noise(seed: u64, step: u64, i: usize, j: usize) -> f64 {
     let (a, b) = if i < j { (i, j) } else { (j, i) };
-    let mut z = seed
+    let key = seed
         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
         .wrapping_add(step.wrapping_mul(0xD1B5_4A32_D192_ED03))
         .wrapping_add((a as u64).wrapping_mul(0x8CB9_2BA7_2F3D_8DD7))
         .wrapping_add((b as u64).rotate_right(32));
-    for _ in 0..2 {
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-    }
-    let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+    let u = crate::rng::unit_interval(crate::rng::mix(crate::rng::mix(key)));
     3f64.sqrt() * (2.0 * u - 1.0)
 }
 
