@@ -436,6 +436,7 @@ pub fn simulate<const D: usize>(
     let started = Instant::now();
     let (mut sim, sc) = setup::<D>(cfg)?;
     let (dt_sound, dt_force, mut warnings) = step_limits(cfg, sim.max_acceleration());
+    warnings.extend(scene::mass_mismatch(cfg));
     let mut reader = measure::Session::new(measure_options(cfg, 0));
     let rec = step_to_the_end(&mut sim, sc.dx, cfg, opts, &mut reader, observer)?;
     let stable = rec.instability.is_none();

@@ -43,6 +43,31 @@ pub fn particle_count(dim: usize, mass_mg: f64, particle_mass_kg: f64) -> usize 
     }
 }
 
+/// How far the drop's particles may weigh from `scene.mass_mg` before [`mass_mismatch`] warns:
+/// the thesis's own counts sit within 1.5 % of M/m, the named files that change the particle
+/// mass within 4.5 %.
+pub const MASS_MISMATCH_TOLERANCE: f64 = 0.05;
+
+/// A warning when a 3D drop's particles do not weigh its mass: at the thesis's five masses the
+/// count is the thesis's whatever `scene.particle_mass_kg` says, so a particle mass set without
+/// `scene.n_particles` changes the drop's mass, not its resolution. None in 2D (a 2D particle
+/// mass is per unit depth) and when the count is set.
+pub fn mass_mismatch(cfg: &Config) -> Option<String> {
+    if cfg.scene.dim != 3 || cfg.scene.n_particles > 0 {
+        return None;
+    }
+    let m = cfg.scene.particle_mass_kg;
+    let n = particle_count(3, cfg.scene.mass_mg, m);
+    let total_mg = n as f64 * m * 1e6;
+    ((total_mg / cfg.scene.mass_mg - 1.0).abs() > MASS_MISMATCH_TOLERANCE).then(|| {
+        format!(
+            "the drop's {n} particles of scene.particle_mass_kg = {m:.4e} weigh {total_mg:.3} mg, not scene.mass_mg = {} mg (the thesis's count is kept at its masses); set scene.n_particles = {} for the mass at this particle mass",
+            cfg.scene.mass_mg,
+            (cfg.scene.mass_mg * 1e-6 / m).round()
+        )
+    })
+}
+
 /// Block sides (normal, [lateral,] up) for `n` particles: an exact factorisation with sides
 /// within a ratio 1.5 when one exists (all the thesis counts have one), sorted so the normal
 /// side is the shortest and the vertical the longest; otherwise a near-cube whose top layer is
@@ -492,6 +517,31 @@ mod tests {
 
     /// A packed start keeps the count, stays in its region and off the wall, moves every
     /// particle off the lattice sites, evens the summation density (wall included) and is
+    /// A particle mass set without a count warns when the thesis's count then misweighs the
+    /// drop (Δx/1.5's particle mass: 10 mg read as 2.99 mg), not at the thesis's own, not with
+    /// the count set and not in 2D.
+    #[test]
+    fn a_particle_mass_that_misweighs_the_drop_warns() {
+        let mut cfg = Config::defaults(3).unwrap();
+        assert_eq!(mass_mismatch(&cfg), None);
+        cfg.scene.particle_mass_kg /= 1.5f64.powi(3);
+        let w = mass_mismatch(&cfg).expect("a warning");
+        assert!(
+            w.contains("1320 particles") && w.contains("2.992 mg"),
+            "{w}"
+        );
+        assert!(w.contains("scene.n_particles = 4412"), "{w}");
+        cfg.scene.n_particles = 4455;
+        assert_eq!(mass_mismatch(&cfg), None);
+        let mut c2 = Config::defaults(2).unwrap();
+        c2.scene.particle_mass_kg /= 2.25;
+        assert_eq!(mass_mismatch(&c2), None);
+        let mut off = Config::defaults(3).unwrap();
+        off.scene.mass_mg = 12.0;
+        off.scene.particle_mass_kg *= 1.04;
+        assert_eq!(mass_mismatch(&off), None, "round(M/m) weighs the drop");
+    }
+
     /// the same for the same seed.
     #[test]
     fn a_packed_start_stays_in_its_cap_and_evens_the_density() {
