@@ -20,6 +20,24 @@ where
     Some((mean, var))
 }
 
+/// Mean of a time series and its standard error by batch means: the series cut into `batches`
+/// consecutive batches of equal length (the first n mod batches values left out), SE = sd of
+/// the batch means / √batches, which holds for correlated samples when a batch is much longer
+/// than their correlation time. `None` with fewer values than batches or fewer than 2 batches.
+pub fn batch_means(xs: &[f64], batches: usize) -> Option<(f64, f64)> {
+    if batches < 2 || xs.len() < batches {
+        return None;
+    }
+    let len = xs.len() / batches;
+    let skip = xs.len() - len * batches;
+    let means: Vec<f64> = xs[skip..]
+        .chunks(len)
+        .map(|c| c.iter().sum::<f64>() / len as f64)
+        .collect();
+    let (mean, var) = mean_and_variance(means.iter().copied())?;
+    Some((mean, (var / batches as f64).sqrt()))
+}
+
 /// A standard normal draw by the Box–Muller transform (for synthetic noise in tests).
 #[cfg(test)]
 pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
@@ -30,6 +48,36 @@ pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Batch means: the formula on a small series, and on an AR(1) series (correlation 0.9,
+    /// unit innovations: sd of the mean ≈ √((1+φ)/(1−φ)/(1−φ²)/n)) an SE within 20 % of the
+    /// true one, where the naive sd/√n is 4.4× too small.
+    #[test]
+    fn batch_means_give_the_standard_error_of_a_correlated_mean() {
+        assert_eq!(batch_means(&[1.0, 2.0, 3.0], 4), None);
+        assert_eq!(batch_means(&[1.0, 2.0, 3.0], 1), None);
+        // 7 values, 3 batches of 2 after skipping the first: means 2.5, 4.5, 9.5
+        let (m, se) = batch_means(&[100.0, 2.0, 3.0, 4.0, 5.0, 9.0, 10.0], 3).unwrap();
+        assert!((m - 5.5).abs() < 1e-12, "{m}");
+        let var = ((3.0f64).powi(2) + 1.0 + 16.0) / 2.0;
+        assert!((se - (var / 3.0).sqrt()).abs() < 1e-12, "{se}");
+        let phi = 0.9;
+        let n = 200_000;
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let mut x = 0.0;
+        let xs: Vec<f64> = (0..n)
+            .map(|_| {
+                x = phi * x + (rng.uniform() - 0.5) * 12f64.sqrt();
+                x
+            })
+            .collect();
+        let (_, se) = batch_means(&xs, 50).unwrap();
+        let var_x = 1.0 / (1.0 - phi * phi);
+        let truth = (var_x * (1.0 + phi) / (1.0 - phi) / n as f64).sqrt();
+        assert!((se / truth - 1.0).abs() < 0.2, "se {se}, truth {truth}");
+        let naive = (var_x / n as f64).sqrt();
+        assert!(truth / naive > 4.0);
+    }
 
     #[test]
     fn mean_and_variance_follow_their_formulas() {

@@ -1,6 +1,7 @@
 //! Free drops (no wall, no gravity): σ_eff from the Laplace pressure against 1/R (mechanical and EOS centre pressures) and from each drop's surface energy.
 
 use super::*;
+use crate::stats::batch_means;
 
 /// The centre of mass of equal-mass particles.
 pub(super) use crate::measure::motion::mean as com;
@@ -37,8 +38,19 @@ pub struct FreeDrop {
     pub radius_m: f64,
     /// equation-of-state pressure within R/2 of the centre (Pa)
     pub p_eos_pa: f64,
-    /// the mechanical pressure P + P_pair there (Pa)
+    /// the mechanical pressure P + P_pair + P_kin there (Pa)
     pub p_mech_pa: f64,
+    /// its kinetic part ρ|v − v̄|²/D, the agitation's momentum flux (Pa)
+    #[serde(default = "nan")]
+    pub p_kin_pa: f64,
+    /// the standard errors of the two means over the samples (batch means; Pa)
+    #[serde(default = "nan")]
+    pub p_mech_se_pa: f64,
+    #[serde(default = "nan")]
+    pub p_eos_se_pa: f64,
+    /// how many samples the means are over
+    #[serde(default)]
+    pub samples: usize,
     /// mean ρ/ρ₀ − 1 within R/2 of the centre
     pub centre_density_error: f64,
     pub stable: bool,
@@ -78,7 +90,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
     let n = sim.fluid.len();
     let r_eq = equivalent_radius(D, n, &cfg);
     let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
-    let (mut pe, mut pm, mut de, mut k) = (0.0, 0.0, 0.0, 0usize);
+    let (mut pe, mut pm, mut pk, mut de) = (vec![], vec![], vec![], vec![]);
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
         if sim.step().is_err() {
@@ -87,14 +99,15 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         }
         if sim.time() >= next {
             next += every;
-            let (a, b, c) = centre_pressures(&sim, r_eq);
-            pe += a;
-            pm += b;
-            de += c;
-            k += 1;
+            let c = centre_pressures(&sim, r_eq);
+            pe.push(c.eos);
+            pm.push(c.mech);
+            pk.push(c.kinetic);
+            de.push(c.density_error);
         }
     }
-    let k = k.max(1) as f64;
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let se = |x: &[f64]| batch_means(x, PRESSURE_BATCHES).map_or(f64::NAN, |b| b.1);
     let sigma_energy = if stable {
         drop_sigma_energy(&sim, &cfg, r_eq)
     } else {
@@ -104,31 +117,74 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         mass_mg,
         n_fluid: n,
         radius_m: r_eq,
-        p_eos_pa: pe / k,
-        p_mech_pa: pm / k,
-        centre_density_error: de / k,
+        p_eos_pa: mean(&pe),
+        p_mech_pa: mean(&pm),
+        p_kin_pa: mean(&pk),
+        p_mech_se_pa: se(&pm),
+        p_eos_se_pa: se(&pe),
+        samples: pm.len(),
+        centre_density_error: mean(&de),
         stable,
         sigma_energy,
     })
 }
 
-/// When a free drop's pressures are sampled: (first sample, interval), 40 samples over the run
-/// after an agitated start that lasts `settle` (s), the second half of them kept.
+/// Samples per free drop's run after its agitated start: the second half of them is kept. An
+/// agitated liquid's centre pressure fluctuates by √(kT ρc²/V) per sample (about 130 Pa in a 3D
+/// 10 mg drop at v_T = 0.18 m/s, 350 Pa in 2D), with a correlation time near R/c; 400 samples
+/// put several in each correlation time at the thesis's sizes, so the mean uses all the run has.
+pub const PRESSURE_SAMPLES: f64 = 400.0;
+
+/// The batches of a free drop's pressure series for its standard error ([`batch_means`]).
+pub const PRESSURE_BATCHES: usize = 10;
+
+/// When a free drop's pressures are sampled: (first sample, interval), [`PRESSURE_SAMPLES`]
+/// over the run after an agitated start that lasts `settle` (s), the second half of them kept.
 fn pressure_samples(t_end: f64, settle: f64, dt: f64) -> (f64, f64) {
     let settle = settle.min(t_end);
     (
         settle + 0.5 * (t_end - settle),
-        ((t_end - settle) / 40.0).max(dt),
+        ((t_end - settle) / PRESSURE_SAMPLES).max(dt),
     )
 }
 
-/// (EOS pressure, mechanical pressure, ρ/ρ₀ − 1) averaged over the particles within R/2 of the
-/// centre of mass.
-fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> (f64, f64, f64) {
+/// A free drop's centre at one instant: the means over the particles within R/2 of the centre
+/// of mass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Centre {
+    /// the equation of state's pressure P (Pa)
+    eos: f64,
+    /// P + P_pair + P_kin (Pa)
+    mech: f64,
+    /// ρ|v − v̄|²/D, v̄ the drop's mean velocity (Pa)
+    kinetic: f64,
+    /// ρ/ρ₀ − 1
+    density_error: f64,
+}
+
+/// The kinetic pressure ρᵢ|vᵢ − v̄|²/D at each particle in `at`, v̄ the mean velocity of all:
+/// the momentum flux of the motion about the drop's, which the mechanical (Irving–Kirkwood)
+/// pressure includes beside the forces' virial.
+fn kinetic_pressure<const D: usize>(vel: &[Vector<D>], rho: &[f64], at: &[usize]) -> Vec<f64> {
+    let vm = com(vel);
+    at.iter()
+        .map(|&i| {
+            let v2: f64 = (0..D).map(|d| (vel[i][d] - vm[d]).powi(2)).sum();
+            rho[i] * v2 / D as f64
+        })
+        .collect()
+}
+
+fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
     let f = &sim.fluid;
     let inner = interior(&f.pos, r_eq);
     if inner.is_empty() {
-        return (f64::NAN, f64::NAN, f64::NAN);
+        return Centre {
+            eos: f64::NAN,
+            mech: f64::NAN,
+            kinetic: f64::NAN,
+            density_error: f64::NAN,
+        };
     }
     let pp = pair_virial_pressure(
         &f.pos,
@@ -139,14 +195,19 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> (f64, f64
         &inner,
     );
     let n = inner.len() as f64;
-    let pe = inner.iter().map(|&i| f.p[i]).sum::<f64>() / n;
-    let pm = pe + pp.iter().sum::<f64>() / n;
-    let de = inner
+    let eos = inner.iter().map(|&i| f.p[i]).sum::<f64>() / n;
+    let kinetic = kinetic_pressure(&f.vel, &f.rho, &inner).iter().sum::<f64>() / n;
+    let density_error = inner
         .iter()
         .map(|&i| f.rho[i] / sim.params.eos.rho0 - 1.0)
         .sum::<f64>()
         / n;
-    (pe, pm, de)
+    Centre {
+        eos,
+        mech: eos + pp.iter().sum::<f64>() / n + kinetic,
+        kinetic,
+        density_error,
+    }
 }
 
 /// The fluid–fluid pair potential of `sim` in SI units, None if the strengths have no SI
@@ -217,10 +278,13 @@ pub struct Laplace {
     pub sigma_mech: f64,
     pub intercept_mech_pa: f64,
     pub r2_mech: f64,
+    /// the standard error of σ_mech from the drops' sampling errors ([`slope_se`]; N/m)
+    pub sigma_mech_se: f64,
     /// the same from the EOS pressure
     pub sigma_eos: f64,
     pub intercept_eos_pa: f64,
     pub r2_eos: f64,
+    pub sigma_eos_se: f64,
     /// the mean-field prediction (N/m)
     pub sigma_kb: f64,
     /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
@@ -265,6 +329,14 @@ pub fn laplace(
     let fit = |y: Vec<f64>| fit_line(&inv_r, &y).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
     let (am, bm, rm) = fit(ok.iter().map(|d| d.p_mech_pa).collect());
     let (ae, be, re) = fit(ok.iter().map(|d| d.p_eos_pa).collect());
+    let se_m = slope_se(
+        &inv_r,
+        &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
+    );
+    let se_e = slope_se(
+        &inv_r,
+        &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
+    );
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
     let sigma_energy = ok
         .iter()
@@ -277,11 +349,47 @@ pub fn laplace(
         sigma_mech: bm / factor,
         intercept_mech_pa: am,
         r2_mech: rm,
+        sigma_mech_se: se_m / factor,
         sigma_eos: be / factor,
         intercept_eos_pa: ae,
         r2_eos: re,
+        sigma_eos_se: se_e / factor,
         sigma_kb: kb,
     })
+}
+
+/// The standard error of a least-squares slope over `x` whose values y carry independent
+/// errors `se`: √(Σ (xᵢ − x̄)² seᵢ²) / Σ (xᵢ − x̄)². NaN with fewer than two points or an
+/// unknown error.
+pub fn slope_se(x: &[f64], se: &[f64]) -> f64 {
+    if x.len() < 2 || se.iter().any(|s| !s.is_finite()) {
+        return f64::NAN;
+    }
+    let mx = x.iter().sum::<f64>() / x.len() as f64;
+    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
+    let num: f64 = x
+        .iter()
+        .zip(se)
+        .map(|(v, s)| (v - mx).powi(2) * s * s)
+        .sum();
+    num.sqrt() / sxx
+}
+
+/// The kinetic pressure's range over the drops, for the mechanical row's note ("" when no
+/// drop has one: a record of an older build).
+fn kinetic_note(lap: &Laplace) -> String {
+    let k: Vec<f64> = lap
+        .drops
+        .iter()
+        .map(|d| d.p_kin_pa)
+        .filter(|p| p.is_finite())
+        .collect();
+    if k.is_empty() {
+        return String::new();
+    }
+    let lo = k.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    format!("; its kinetic part ρ|v − v̄|²/D {lo:.1}–{hi:.1} Pa")
 }
 
 /// The Laplace check's rows: σ_eff from the mechanical and the EOS centre pressures against the
@@ -296,7 +404,13 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         lap.sigma_kb,
         "N/m",
         (0.9, 1.1),
-        format!("{} drops, r² = {:.3}", lap.drops.len(), lap.r2_mech),
+        format!(
+            "{} drops, r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
+            lap.drops.len(),
+            lap.r2_mech,
+            lap.sigma_mech_se,
+            kinetic_note(lap)
+        ),
     ));
     checks.push(Check::ratio(
         "σ_eff from the EOS centre pressure / mean-field σ",
@@ -305,8 +419,8 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "r² = {:.3}; intercept {:.1} Pa (the bulk's cohesive compression)",
-            lap.r2_eos, lap.intercept_eos_pa
+            "r² = {:.3}; ± {:.4} N/m from the drops' sampling errors; intercept {:.1} Pa (the bulk's cohesive compression)",
+            lap.r2_eos, lap.sigma_eos_se, lap.intercept_eos_pa
         ),
     ));
     let each: Vec<String> = lap
@@ -361,12 +475,40 @@ mod tests {
 
     #[test]
     fn free_drop_pressures_are_sampled_after_an_agitated_start() {
-        // no agitated start: the second half of the run, 1/40 of it apart
-        assert_eq!(pressure_samples(0.03, 0.0, 1e-6), (0.015, 0.03 / 40.0));
+        // no agitated start: the second half of the run, 1/400 of it apart
+        assert_eq!(pressure_samples(0.03, 0.0, 1e-6), (0.015, 0.03 / 400.0));
         // ν_start until 0.05 s, then 0.03 s: from 0.065 s on
         let (t0, every) = pressure_samples(0.08, 0.05, 1e-6);
-        assert!((t0 - 0.065).abs() < 1e-15 && (every - 0.03 / 40.0).abs() < 1e-15);
+        assert!((t0 - 0.065).abs() < 1e-15 && (every - 0.03 / 400.0).abs() < 1e-15);
         // an agitated start longer than the run: samples at the end only, one step apart
         assert_eq!(pressure_samples(0.01, 0.05, 1e-6), (0.01, 1e-6));
+    }
+
+    /// ρ|v − v̄|²/D: zero for a drop that moves as a whole, and the formula for two particles
+    /// moving apart along one axis (3D: |v − v̄|² = 1 m²/s², ρ = 1000 → 333.3 Pa).
+    #[test]
+    fn the_kinetic_pressure_is_the_motion_about_the_drops() {
+        let vel = vec![[0.3, -0.2, 0.1]; 4];
+        let rho = vec![1000.0; 4];
+        assert!(
+            kinetic_pressure::<3>(&vel, &rho, &[0, 1, 2, 3])
+                .iter()
+                .all(|p| p.abs() < 1e-12)
+        );
+        let vel = vec![[1.5, 0.0, 0.0], [-0.5, 0.0, 0.0]];
+        let p = kinetic_pressure::<3>(&vel, &[1000.0, 1000.0], &[0, 1]);
+        assert!(p.iter().all(|p| (p - 1000.0 / 3.0).abs() < 1e-9), "{p:?}");
+    }
+
+    /// The slope's standard error: two points at x = ±1 with errors 3 and 4 give 5/2; equal
+    /// errors s at n equally spaced points give s/√Sxx; an unknown error gives NaN.
+    #[test]
+    fn the_slope_error_propagates_the_points_errors() {
+        assert!((slope_se(&[-1.0, 1.0], &[3.0, 4.0]) - 2.5).abs() < 1e-12);
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let sxx: f64 = 5.0;
+        assert!((slope_se(&x, &[2.0; 4]) - 2.0 / sxx.sqrt()).abs() < 1e-12);
+        assert!(slope_se(&x, &[2.0, f64::NAN, 2.0, 2.0]).is_nan());
+        assert!(slope_se(&[1.0], &[1.0]).is_nan());
     }
 }
