@@ -17,7 +17,8 @@ pub struct ValidateArgs {
     /// fewer and shorter runs (seconds to a minute; rougher numbers)
     #[arg(long)]
     quick: bool,
-    /// output folder [default: reports/runs/validate-<dim>d, with --rayleigh reports/runs/rayleigh-<dim>d];
+    /// output folder [default: reports/runs/validate-<dim>d, with --rayleigh reports/runs/rayleigh-<dim>d,
+    /// with --laplace reports/runs/laplace-<dim>d];
     /// each finished run is kept in its `answers/`, so the same command resumes an interrupted job
     #[arg(long)]
     out: Option<PathBuf>,
@@ -25,6 +26,11 @@ pub struct ValidateArgs {
     /// relaxed as in the full plan: how frequency and damping change with the drop's size
     #[arg(long, value_name = "MASSES", conflicts_with = "quick")]
     rayleigh: Option<String>,
+    /// only the Laplace rows: the plan's free drops (centre pressures against 1/R, the energy
+    /// route's σ) and their table; the same runs as the full validation's, kept in the same
+    /// `answers/`
+    #[arg(long, conflicts_with = "rayleigh")]
+    laplace: bool,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
     /// mode's frequency does not depend on them
     #[arg(long, value_name = "KICKS", requires = "rayleigh", default_value = "1")]
@@ -58,21 +64,31 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         return rayleigh_sweep(&a, &cfg, masses, &pool);
     }
     let dim = cfg.scene.dim;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("reports/runs/validate-{dim}d")));
+    let out = a.out.clone().unwrap_or_else(|| {
+        let job = if a.laplace { "laplace" } else { "validate" };
+        PathBuf::from(format!("reports/runs/{job}-{dim}d"))
+    });
     let answers = match Answers::of_output(&out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };
     let started = std::time::Instant::now();
     eprintln!(
-        "validating the {dim}D parameter set{} …",
+        "validating the {dim}D parameter set{}{} …",
+        if a.laplace {
+            ", the Laplace rows only"
+        } else {
+            ""
+        },
         if a.quick { " (quick)" } else { "" }
     );
     let plan = validate::Plan::new(a.quick);
-    let v = match pool.install(|| validate::validate(&cfg, &plan, Some(&answers))) {
+    let job = if a.laplace {
+        validate::validate_laplace
+    } else {
+        validate::validate
+    };
+    let v = match pool.install(|| job(&cfg, &plan, Some(&answers))) {
         Ok(v) => v,
         Err(e) => return input_error(e),
     };

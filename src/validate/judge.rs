@@ -92,10 +92,11 @@ pub fn markdown(checks: &[Check]) -> String {
     s
 }
 
-/// The validation as a Markdown document: title, table, and what σ_eff means.
+/// The validation as a Markdown document: title, table, what σ_eff means, and the free drops
+/// the Laplace rows are fitted to.
 pub fn document(v: &Validation, quick: bool) -> String {
     format!(
-        "# Physical validation, {}D{}\n\n{}\nσ_eff is the surface tension the strengths produce (N/m); water's is {} N/m. The mean-field σ uses the lattice spacing Δx of the scene.\n",
+        "# Physical validation, {}D{}\n\n{}\nσ_eff is the surface tension the strengths produce (N/m); water's is {} N/m. The mean-field σ uses the lattice spacing Δx of the scene.\n\n{}",
         v.dim,
         if quick {
             " (quick: short runs, rough numbers)"
@@ -103,8 +104,36 @@ pub fn document(v: &Validation, quick: bool) -> String {
             ""
         },
         markdown(&v.checks),
-        WATER_SIGMA
+        WATER_SIGMA,
+        free_drops_markdown(&v.laplace.drops)
     )
+}
+
+/// The free drops of the Laplace rows: radius, centre pressures with their standard errors,
+/// the kinetic part, the centre's density error and the energy route's σ.
+pub fn free_drops_markdown(drops: &[FreeDrop]) -> String {
+    let mut s = String::from(
+        "## The free drops\n\nCentre pressures: means over the particles within R/2 of the centre of mass and over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D; P_press would equal P_EOS if the discrete kernel identity held.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for d in drops {
+        s += &format!(
+            "| {:.3} | {} | {:.3} | {} | {:.1} ± {:.1} | {:.1} | {:.1} ± {:.1} | {:.1} | {:.5} | {:.4} | {} |\n",
+            d.mass_mg,
+            d.n_fluid,
+            d.radius_m * 1e3,
+            d.samples,
+            d.p_eos_pa,
+            d.p_eos_se_pa,
+            d.p_press_pa,
+            d.p_mech_pa,
+            d.p_mech_se_pa,
+            d.p_kin_pa,
+            d.centre_density_error,
+            d.sigma_energy,
+            if d.stable { "yes" } else { "no" }
+        );
+    }
+    s
 }
 
 /// The table as CSV.

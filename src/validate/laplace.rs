@@ -38,8 +38,13 @@ pub struct FreeDrop {
     pub radius_m: f64,
     /// equation-of-state pressure within R/2 of the centre (Pa)
     pub p_eos_pa: f64,
-    /// the mechanical pressure P + P_pair + P_kin there (Pa)
+    /// the mechanical pressure P_press + P_pair + P_kin there (Pa): the virials of the
+    /// pressure and pair forces and the kinetic part
     pub p_mech_pa: f64,
+    /// the pressure force's virial P_press there ([`pressure_virial_pressure`]; Pa): P where
+    /// the discrete kernel identity holds
+    #[serde(default = "nan")]
+    pub p_press_pa: f64,
     /// its kinetic part ρ|v − v̄|²/D, the agitation's momentum flux (Pa)
     #[serde(default = "nan")]
     pub p_kin_pa: f64,
@@ -90,7 +95,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
     let n = sim.fluid.len();
     let r_eq = equivalent_radius(D, n, &cfg);
     let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
-    let (mut pe, mut pm, mut pk, mut de) = (vec![], vec![], vec![], vec![]);
+    let (mut pe, mut pm, mut pk, mut de, mut pv) = (vec![], vec![], vec![], vec![], vec![]);
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
         if sim.step().is_err() {
@@ -101,6 +106,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
             next += every;
             let c = centre_pressures(&sim, r_eq);
             pe.push(c.eos);
+            pv.push(c.press);
             pm.push(c.mech);
             pk.push(c.kinetic);
             de.push(c.density_error);
@@ -120,6 +126,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         p_eos_pa: mean(&pe),
         p_mech_pa: mean(&pm),
         p_kin_pa: mean(&pk),
+        p_press_pa: mean(&pv),
         p_mech_se_pa: se(&pm),
         p_eos_se_pa: se(&pe),
         samples: pm.len(),
@@ -154,7 +161,9 @@ fn pressure_samples(t_end: f64, settle: f64, dt: f64) -> (f64, f64) {
 struct Centre {
     /// the equation of state's pressure P (Pa)
     eos: f64,
-    /// P + P_pair + P_kin (Pa)
+    /// the pressure force's virial P_press ([`pressure_virial_pressure`]; Pa)
+    press: f64,
+    /// P_press + P_pair + P_kin (Pa)
     mech: f64,
     /// ρ|v − v̄|²/D, v̄ the drop's mean velocity (Pa)
     kinetic: f64,
@@ -181,6 +190,7 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
     if inner.is_empty() {
         return Centre {
             eos: f64::NAN,
+            press: f64::NAN,
             mech: f64::NAN,
             kinetic: f64::NAN,
             density_error: f64::NAN,
@@ -194,8 +204,17 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
         sim.params.kernel.h(),
         &inner,
     );
+    let pv = pressure_virial_pressure(
+        &f.pos,
+        &f.rho,
+        &f.p,
+        sim.params.m_fluid,
+        &sim.params.kernel,
+        &inner,
+    );
     let n = inner.len() as f64;
     let eos = inner.iter().map(|&i| f.p[i]).sum::<f64>() / n;
+    let press = pv.iter().sum::<f64>() / n;
     let kinetic = kinetic_pressure(&f.vel, &f.rho, &inner).iter().sum::<f64>() / n;
     let density_error = inner
         .iter()
@@ -204,7 +223,8 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
         / n;
     Centre {
         eos,
-        mech: eos + pp.iter().sum::<f64>() / n + kinetic,
+        press,
+        mech: press + pp.iter().sum::<f64>() / n + kinetic,
         kinetic,
         density_error,
     }
@@ -278,8 +298,10 @@ pub struct Laplace {
     pub sigma_mech: f64,
     pub intercept_mech_pa: f64,
     pub r2_mech: f64,
-    /// the standard error of σ_mech from the drops' sampling errors ([`slope_se`]; N/m)
+    /// the standard errors of σ_mech (N/m) and of the intercept (Pa) from the drops' sampling
+    /// errors ([`line_se`])
     pub sigma_mech_se: f64,
+    pub intercept_mech_se_pa: f64,
     /// the same from the EOS pressure
     pub sigma_eos: f64,
     pub intercept_eos_pa: f64,
@@ -329,11 +351,11 @@ pub fn laplace(
     let fit = |y: Vec<f64>| fit_line(&inv_r, &y).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
     let (am, bm, rm) = fit(ok.iter().map(|d| d.p_mech_pa).collect());
     let (ae, be, re) = fit(ok.iter().map(|d| d.p_eos_pa).collect());
-    let se_m = slope_se(
+    let se_m = line_se(
         &inv_r,
         &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
     );
-    let se_e = slope_se(
+    let se_e = line_se(
         &inv_r,
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
@@ -349,30 +371,38 @@ pub fn laplace(
         sigma_mech: bm / factor,
         intercept_mech_pa: am,
         r2_mech: rm,
-        sigma_mech_se: se_m / factor,
+        sigma_mech_se: se_m.1 / factor,
+        intercept_mech_se_pa: se_m.0,
         sigma_eos: be / factor,
         intercept_eos_pa: ae,
         r2_eos: re,
-        sigma_eos_se: se_e / factor,
+        sigma_eos_se: se_e.1 / factor,
         sigma_kb: kb,
     })
 }
 
-/// The standard error of a least-squares slope over `x` whose values y carry independent
-/// errors `se`: √(Σ (xᵢ − x̄)² seᵢ²) / Σ (xᵢ − x̄)². NaN with fewer than two points or an
-/// unknown error.
-pub fn slope_se(x: &[f64], se: &[f64]) -> f64 {
+/// The standard errors (intercept, slope) of a least-squares line over `x` whose values y
+/// carry independent errors `se`: both are linear in y, a = Σ (1/n − x̄(xᵢ − x̄)/Sxx) yᵢ and
+/// b = Σ (xᵢ − x̄)/Sxx yᵢ, so each error is √(Σ cᵢ² seᵢ²) with its weights cᵢ. NaN with fewer
+/// than two points or an unknown error.
+pub fn line_se(x: &[f64], se: &[f64]) -> (f64, f64) {
     if x.len() < 2 || se.iter().any(|s| !s.is_finite()) {
-        return f64::NAN;
+        return (f64::NAN, f64::NAN);
     }
-    let mx = x.iter().sum::<f64>() / x.len() as f64;
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
-    let num: f64 = x
-        .iter()
-        .zip(se)
-        .map(|(v, s)| (v - mx).powi(2) * s * s)
-        .sum();
-    num.sqrt() / sxx
+    let err = |c: &dyn Fn(f64) -> f64| {
+        x.iter()
+            .zip(se)
+            .map(|(&v, s)| (c(v) * s).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    (
+        err(&|v| 1.0 / n - mx * (v - mx) / sxx),
+        err(&|v| (v - mx) / sxx),
+    )
 }
 
 /// The kinetic pressure's range over the drops, for the mechanical row's note ("" when no
@@ -389,7 +419,7 @@ fn kinetic_note(lap: &Laplace) -> String {
     }
     let lo = k.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    format!("; its kinetic part ρ|v − v̄|²/D {lo:.1}–{hi:.1} Pa")
+    format!("; its kinetic part ρ (v − v̄)²/D {lo:.1}–{hi:.1} Pa")
 }
 
 /// The Laplace check's rows: σ_eff from the mechanical and the EOS centre pressures against the
@@ -451,8 +481,8 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "",
         (0.0, 0.0),
         format!(
-            "{:.1} Pa; should vanish: no pressure outside a drop",
-            lap.intercept_mech_pa
+            "{:.1} ± {:.1} Pa (the drops' sampling errors); should vanish: no pressure outside a drop",
+            lap.intercept_mech_pa, lap.intercept_mech_se_pa
         ),
     );
     c.ratio = f64::NAN;
@@ -500,15 +530,25 @@ mod tests {
         assert!(p.iter().all(|p| (p - 1000.0 / 3.0).abs() < 1e-9), "{p:?}");
     }
 
-    /// The slope's standard error: two points at x = ±1 with errors 3 and 4 give 5/2; equal
-    /// errors s at n equally spaced points give s/√Sxx; an unknown error gives NaN.
+    /// The line's standard errors: two points at x = ±1 with errors 3 and 4 give 5/2 for both
+    /// (a and b are the half sum and half difference); equal errors s at n points give the
+    /// textbook s/√Sxx and s √(1/n + x̄²/Sxx); an unknown error gives NaN.
     #[test]
-    fn the_slope_error_propagates_the_points_errors() {
-        assert!((slope_se(&[-1.0, 1.0], &[3.0, 4.0]) - 2.5).abs() < 1e-12);
+    fn the_line_errors_propagate_the_points_errors() {
+        let (a, b) = line_se(&[-1.0, 1.0], &[3.0, 4.0]);
+        assert!(
+            (a - 2.5).abs() < 1e-12 && (b - 2.5).abs() < 1e-12,
+            "{a} {b}"
+        );
         let x = [1.0, 2.0, 3.0, 4.0];
         let sxx: f64 = 5.0;
-        assert!((slope_se(&x, &[2.0; 4]) - 2.0 / sxx.sqrt()).abs() < 1e-12);
-        assert!(slope_se(&x, &[2.0, f64::NAN, 2.0, 2.0]).is_nan());
-        assert!(slope_se(&[1.0], &[1.0]).is_nan());
+        let (a, b) = line_se(&x, &[2.0; 4]);
+        assert!((b - 2.0 / sxx.sqrt()).abs() < 1e-12, "{b}");
+        assert!(
+            (a - 2.0 * (0.25 + 2.5f64.powi(2) / sxx).sqrt()).abs() < 1e-12,
+            "{a}"
+        );
+        assert!(line_se(&x, &[2.0, f64::NAN, 2.0, 2.0]).1.is_nan());
+        assert!(line_se(&[1.0], &[1.0]).0.is_nan());
     }
 }

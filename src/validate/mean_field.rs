@@ -1,6 +1,7 @@
 //! The mean-field (Kirkwood–Buff) surface tension of a pair-force profile and the pair virial.
 
 use super::*;
+use crate::sph::kernel::KernelChoice;
 
 /// The fluid–fluid profile of a configuration (its form, or the repulsive core).
 pub fn ff_profile(cfg: &Config) -> PairProfile {
@@ -41,6 +42,37 @@ pub fn kirkwood_buff_sigma(dim: usize, profile: PairProfile, s_si: f64, h: f64, 
 pub fn mean_field_sigma(cfg: &Config) -> Option<f64> {
     s_ff_si(cfg)
         .map(|s| kirkwood_buff_sigma(cfg.scene.dim, ff_profile(cfg), s, cfg.sph.h, cfg.dx()))
+}
+
+/// The virial pressure (Pa) of the SPH pressure force (thesis eq. 3.22) at each particle in
+/// `at`: (ρᵢ/m)/(2D) · Σⱼ rᵢⱼ·Fᵢⱼ with Fᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r) rᵢⱼ/r, i.e.
+/// −(ρᵢ m/2D) Σⱼ (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) r W′(r). It equals Pᵢ only where the discrete kernel
+/// identity −Σⱼ Vⱼ rᵢⱼ·∇Wᵢⱼ = D holds; in a drop whose cohesion compresses the bulk to
+/// P ≈ 1–2 kPa, a 5 % error of that sum is a Laplace jump, which is why the mechanical pressure
+/// reads the force's virial and not P.
+pub fn pressure_virial_pressure<const D: usize>(
+    pos: &[Vector<D>],
+    rho: &[f64],
+    p: &[f64],
+    m: f64,
+    kernel: &KernelChoice<D>,
+    at: &[usize],
+) -> Vec<f64> {
+    let h = kernel.h();
+    let grid = CellGrid::build(pos, h);
+    at.iter()
+        .map(|&i| {
+            let ci = p[i] / (rho[i] * rho[i]);
+            let mut sum = 0.0;
+            grid.for_each_within(&pos[i], h, |j, r| {
+                let j = j as usize;
+                if j != i && r > 0.0 {
+                    sum += (ci + p[j] / (rho[j] * rho[j])) * r * kernel.dw_dr(r);
+                }
+            });
+            -rho[i] * m / (2.0 * D as f64) * sum
+        })
+        .collect()
 }
 
 /// The pair-force virial pressure (Pa) at each particle in `at`: (ρᵢ/m)/(2D) · Σⱼ rᵢⱼ·Fᵢⱼ with

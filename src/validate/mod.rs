@@ -14,9 +14,12 @@
 //!   the pressure at the centre against 1/R, fitted as p = p₀ + k/R, gives σ_eff = k/2 (3D) or
 //!   k (2D). Two pressures are fitted: the equation-of-state pressure P (which also carries the
 //!   cohesive compression of the bulk, an intercept independent of R) and the mechanical
-//!   pressure P + P_pair, where P_pair = (n/2d) Σⱼ rᵢⱼ·Fᵢⱼ is the virial of the pair force
-//!   ([`pair_virial_pressure`]): only the mechanical pressure is zero outside the drop, so its
-//!   intercept should vanish.
+//!   (Irving–Kirkwood) pressure P_press + P_pair + P_kin: the virials (n/2d) Σⱼ rᵢⱼ·Fᵢⱼ of the
+//!   pressure force ([`pressure_virial_pressure`], P where the discrete kernel identity holds)
+//!   and of the pair force ([`pair_virial_pressure`]), and the agitation's momentum flux
+//!   ρ(v − v̄)²/d: only the mechanical pressure is zero outside the drop, so its intercept should
+//!   vanish. Each drop's pressures are means over a time series with batch-mean standard
+//!   errors, propagated to the fit's slope and intercept ([`line_se`]).
 //! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
 //!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the
 //!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface
@@ -177,13 +180,7 @@ pub fn validate(
 ) -> Result<Validation, String> {
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
-    // the free drops run past an agitated start, then the plan's time
-    let lap = laplace(
-        base,
-        &laplace_masses(base, &plan.laplace_masses),
-        base.sph.nu_start_until_s + plan.laplace_t,
-        answers,
-    )?;
+    let lap = plan_laplace(base, plan, answers)?;
     let (sigma, other) = liquid_sigma(&lap);
     let mut checks = laplace_checks(&lap, dim);
     // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick, and is
@@ -238,6 +235,40 @@ pub fn validate(
         equilibrium: eq,
         size_limits: limits,
         retention: ret,
+    })
+}
+
+/// The free drops of `plan` ([`laplace`]): they run past an agitated start, then the plan's
+/// time.
+fn plan_laplace(
+    base: &Config,
+    plan: &Plan,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<Laplace, String> {
+    laplace(
+        base,
+        &laplace_masses(base, &plan.laplace_masses),
+        base.sph.nu_start_until_s + plan.laplace_t,
+        answers,
+    )
+}
+
+/// Only the Laplace rows of `plan` (`dropcal validate --laplace`): the free drops, the same
+/// runs as the full validation's (so each kept in `answers` serves both).
+pub fn validate_laplace(
+    base: &Config,
+    plan: &Plan,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<Validation, String> {
+    let lap = plan_laplace(base, plan, answers)?;
+    Ok(Validation {
+        dim: base.scene.dim,
+        checks: laplace_checks(&lap, base.scene.dim),
+        laplace: lap,
+        rayleigh: None,
+        equilibrium: Vec::new(),
+        size_limits: Vec::new(),
+        retention: None,
     })
 }
 
@@ -323,6 +354,50 @@ mod tests {
             p < 0.0 && (p / mf - 1.0).abs() < 0.1,
             "lattice {p} vs mean field {mf}"
         );
+    }
+
+    /// The pressure force's virial on a uniform lattice at uniform P is P times the discrete
+    /// kernel identity −Σⱼ Vⱼ rᵢⱼ W′/D: exactly that formula, and near P (the 2D square lattice
+    /// at a Wendland support of 3Δx: 0.99740 P; the thesis's quintic at 2Δx: 0.87008 P);
+    /// twice the pressure, twice the virial.
+    #[test]
+    fn the_pressure_virial_of_a_lattice_is_its_pressure_by_the_kernel_identity() {
+        use crate::sph::kernel::{KernelChoice, KernelKind};
+        let (dx, n) = (1e-4, 41);
+        let pos: Vec<[f64; 2]> = (0..n * n)
+            .map(|i| [(i % n) as f64 * dx, (i / n) as f64 * dx])
+            .collect();
+        let (rho, m) = (1000.0, 1000.0 * dx * dx);
+        let centre = n * (n / 2) + n / 2;
+        for (kind, h_dx, want) in [
+            (KernelKind::WendlandC2, 3.0, 0.99740),
+            (KernelKind::Quintic, 2.0, 0.87008),
+        ] {
+            let k = KernelChoice::<2>::new(kind, h_dx * dx);
+            let p = vec![1500.0; pos.len()];
+            let got =
+                pressure_virial_pressure(&pos, &vec![rho; pos.len()], &p, m, &k, &[centre])[0];
+            let mut identity = 0.0;
+            for q in &pos {
+                let r = ((q[0] - pos[centre][0]).powi(2) + (q[1] - pos[centre][1]).powi(2)).sqrt();
+                if r > 0.0 && r < k.h() {
+                    identity -= m / rho * r * k.dw_dr(r) / 2.0;
+                }
+            }
+            assert!(
+                (got / (1500.0 * identity) - 1.0).abs() < 1e-12,
+                "{got} vs {identity}"
+            );
+            assert!(
+                (got / 1500.0 - want).abs() < 5e-5,
+                "{kind:?}: {}",
+                got / 1500.0
+            );
+            let p2 = vec![3000.0; pos.len()];
+            let got2 =
+                pressure_virial_pressure(&pos, &vec![rho; pos.len()], &p2, m, &k, &[centre])[0];
+            assert!((got2 / got - 2.0).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -43,6 +43,17 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         );
     }
     assert_eq!(l.sigma_energy, l.drops[2].sigma_energy);
+    // 200 samples of the run's second half, each mean with its standard error, and the
+    // kinetic part of the mechanical pressure (the start's motion; no thermostat)
+    for d in &l.drops {
+        assert!((199..=201).contains(&d.samples), "{} samples", d.samples);
+        assert!(d.p_mech_se_pa > 0.0 && d.p_eos_se_pa > 0.0, "{d:?}");
+        assert!(
+            d.p_kin_pa >= 0.0 && d.p_kin_pa < 0.1 * d.p_mech_pa.abs(),
+            "{d:?}"
+        );
+    }
+    assert!(l.sigma_mech_se > 0.0 && l.sigma_mech_se.is_finite());
     let broken = hand_3d(&["surface.s_ff=0.0"]);
     let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01, None).unwrap();
     eprintln!("{b:#?}");
@@ -271,6 +282,25 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     ] {
         assert!(std::fs::metadata(out.join(f)).unwrap().len() > 0, "{f}");
     }
+    // the Laplace rows alone: the same free drops, answered from the same folder
+    let mut only = args.to_vec();
+    only.push("--laplace");
+    let (code, lap, err) = crate::cli::dropcal_env(&only, &[("DROPCAL_PANIC_ON", "2D")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("3 of 3"), "{err}");
+    assert!(
+        lap.contains("σ_eff from the mechanical") && !lap.contains("Rayleigh"),
+        "{lap}"
+    );
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    let drops = md
+        .split("## The free drops")
+        .nth(1)
+        .expect("the free drops' table");
+    let rows = drops
+        .lines()
+        .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"));
+    assert_eq!(rows.count(), 3, "{md}");
     let (code, _, _) = crate::cli::dropcal(&["validate", "--dim", "5"]);
     assert_eq!(code, 2);
     let (code, _, err) =
