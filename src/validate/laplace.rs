@@ -137,9 +137,9 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
 }
 
 /// Samples per free drop's run after its agitated start: the second half of them is kept. An
-/// agitated liquid's centre pressure fluctuates by √(kT ρc²/V) per sample (about 130 Pa in a 3D
-/// 10 mg drop at v_T = 0.18 m/s, 350 Pa in 2D), with a correlation time near R/c; 400 samples
-/// put several in each correlation time at the thesis's sizes, so the mean uses all the run has.
+/// agitated liquid's centre pressure fluctuates, with a correlation time near R/c; 400 samples
+/// put several in each correlation time at the thesis's sizes, so the mean uses all the run has
+/// (docs/physics.md, finding 22: 20 samples left the 3D fit at r² 0.64).
 pub const PRESSURE_SAMPLES: f64 = 400.0;
 
 /// The batches of a free drop's pressure series for its standard error ([`batch_means`]).
