@@ -435,7 +435,8 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "{} drops, r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
+            "{} of {} drops fitted (the stable ones), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
+            lap.drops.iter().filter(|d| d.stable && d.p_mech_pa.is_finite()).count(),
             lap.drops.len(),
             lap.r2_mech,
             lap.sigma_mech_se,
