@@ -65,6 +65,14 @@ pub struct FreeDrop {
     pub sigma_energy: f64,
 }
 
+impl FreeDrop {
+    /// Whether the drop enters the Laplace line: it stayed stable and its mechanical
+    /// pressure was sampled.
+    pub fn fitted(&self) -> bool {
+        self.stable && self.p_mech_pa.is_finite()
+    }
+}
+
 pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
     let mut c = base.clone();
     c.scene.mass_mg = mass_mg;
@@ -196,7 +204,9 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
             density_error: f64::NAN,
         };
     }
+    let grid = CellGrid::build(&f.pos, sim.params.kernel.h());
     let pp = pair_virial_pressure(
+        &grid,
         &f.pos,
         &f.rho,
         sim.params.k_ff,
@@ -205,6 +215,7 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
         &inner,
     );
     let pv = pressure_virial_pressure(
+        &grid,
         &f.pos,
         &f.rho,
         &f.p,
@@ -342,10 +353,7 @@ pub fn laplace(
     let drops: Vec<FreeDrop> = crate::farm::map_kept(&tasks, answers, |_, _| {})
         .into_iter()
         .collect::<Result<_, _>>()?;
-    let ok: Vec<&FreeDrop> = drops
-        .iter()
-        .filter(|d| d.stable && d.p_mech_pa.is_finite())
-        .collect();
+    let ok: Vec<&FreeDrop> = drops.iter().filter(|d| d.fitted()).collect();
     let inv_r: Vec<f64> = ok.iter().map(|d| 1.0 / d.radius_m).collect();
     let factor = if dim == 3 { 2.0 } else { 1.0 };
     let fit = |y: Vec<f64>| fit_line(&inv_r, &y).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
@@ -436,7 +444,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         (0.9, 1.1),
         format!(
             "{} of {} drops fitted (the stable ones), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
-            lap.drops.iter().filter(|d| d.stable && d.p_mech_pa.is_finite()).count(),
+            lap.drops.iter().filter(|d| d.fitted()).count(),
             lap.drops.len(),
             lap.r2_mech,
             lap.sigma_mech_se,

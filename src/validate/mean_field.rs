@@ -49,8 +49,10 @@ pub fn mean_field_sigma(cfg: &Config) -> Option<f64> {
 /// −(ρᵢ m/2D) Σⱼ (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) r W′(r). It equals Pᵢ only where the discrete kernel
 /// identity −Σⱼ Vⱼ rᵢⱼ·∇Wᵢⱼ = D holds; in a drop whose cohesion compresses the bulk to
 /// P ≈ 1–2 kPa, a 5 % error of that sum is a Laplace jump, which is why the mechanical pressure
-/// reads the force's virial and not P.
+/// reads the force's virial and not P. `grid` is a cell grid over `pos` with cells of at least
+/// the support (one grid serves both virials of a sample).
 pub fn pressure_virial_pressure<const D: usize>(
+    grid: &CellGrid<D>,
     pos: &[Vector<D>],
     rho: &[f64],
     p: &[f64],
@@ -59,7 +61,6 @@ pub fn pressure_virial_pressure<const D: usize>(
     at: &[usize],
 ) -> Vec<f64> {
     let h = kernel.h();
-    let grid = CellGrid::build(pos, h);
     at.iter()
         .map(|&i| {
             let ci = p[i] / (rho[i] * rho[i]);
@@ -77,8 +78,9 @@ pub fn pressure_virial_pressure<const D: usize>(
 
 /// The pair-force virial pressure (Pa) at each particle in `at`: (ρᵢ/m)/(2D) · Σⱼ rᵢⱼ·Fᵢⱼ with
 /// Fᵢⱼ = −m k f(r/h) rᵢⱼ/r the force on i (attraction for f > 0) and k the per-pair acceleration
-/// coefficient, i.e. −(ρᵢ/2D) k Σⱼ r f(r/h).
+/// coefficient, i.e. −(ρᵢ/2D) k Σⱼ r f(r/h). `grid` as for [`pressure_virial_pressure`].
 pub fn pair_virial_pressure<const D: usize>(
+    grid: &CellGrid<D>,
     pos: &[Vector<D>],
     rho: &[f64],
     k: f64,
@@ -86,7 +88,6 @@ pub fn pair_virial_pressure<const D: usize>(
     h: f64,
     at: &[usize],
 ) -> Vec<f64> {
-    let grid = CellGrid::build(pos, h);
     at.iter()
         .map(|&i| {
             let mut sum = 0.0;

@@ -348,7 +348,15 @@ mod tests {
             .collect();
         let rho = vec![1.0; pos.len()];
         let centre = n * (n / 2) + n / 2;
-        let p = pair_virial_pressure(&pos, &rho, 1.0, THESIS, h, &[centre])[0];
+        let p = pair_virial_pressure(
+            &CellGrid::build(&pos, h),
+            &pos,
+            &rho,
+            1.0,
+            THESIS,
+            h,
+            &[centre],
+        )[0];
         let mf = -(1.0 / 4.0) * 2.0 * std::f64::consts::PI * h.powi(3) * profile_moment(THESIS, 2);
         assert!(
             p < 0.0 && (p / mf - 1.0).abs() < 0.1,
@@ -375,8 +383,10 @@ mod tests {
         ] {
             let k = KernelChoice::<2>::new(kind, h_dx * dx);
             let p = vec![1500.0; pos.len()];
+            let grid = CellGrid::build(&pos, k.h());
             let got =
-                pressure_virial_pressure(&pos, &vec![rho; pos.len()], &p, m, &k, &[centre])[0];
+                pressure_virial_pressure(&grid, &pos, &vec![rho; pos.len()], &p, m, &k, &[centre])
+                    [0];
             let mut identity = 0.0;
             for q in &pos {
                 let r = ((q[0] - pos[centre][0]).powi(2) + (q[1] - pos[centre][1]).powi(2)).sqrt();
@@ -395,7 +405,8 @@ mod tests {
             );
             let p2 = vec![3000.0; pos.len()];
             let got2 =
-                pressure_virial_pressure(&pos, &vec![rho; pos.len()], &p2, m, &k, &[centre])[0];
+                pressure_virial_pressure(&grid, &pos, &vec![rho; pos.len()], &p2, m, &k, &[centre])
+                    [0];
             assert!((got2 / got - 2.0).abs() < 1e-12);
         }
     }
