@@ -36,8 +36,9 @@
 //!   relation cos θ(a) = cos θ∞ − λ/a ([`size_limits`]), and both are judged.
 //! - **Retention and density** ([`retention`]): a droplet held on the wall under gravity obeys
 //!   ρgA = σ(cos θR − cos θA) per unit depth in 2D and Furmidge's m g = k σ w (cos θR − cos θA)
-//!   in 3D (w the contact width; published k ≈ 1–1.6; σ as for Rayleigh); its interior density should be within 1 %
-//!   of ρ₀ (weakly compressible) and its Mach number small.
+//!   in 3D (w the contact width; published k ≈ 1–1.6; σ as for Rayleigh), judged on the first
+//!   of the plan's masses the wall retains; the standard droplet's interior density should be
+//!   within 1 % of ρ₀ (weakly compressible) and its Mach number small.
 
 use crate::config::Config;
 use crate::measure::MeasureOptions;
@@ -93,7 +94,12 @@ pub struct Plan {
     /// is fitted and judged too ([`size_limits`])
     pub equilibrium_masses: Vec<f64>,
     pub equilibrium_t: f64,
-    pub retention_mass: f64,
+    /// the droplets on the wall under gravity (mg), run in order until one is retained: the
+    /// first is the standard droplet whose density and Mach number are judged, the force
+    /// balance is judged on the first the wall holds ([`judged_retention`]), since a balance
+    /// of contact-angle hysteresis against weight needs a droplet at rest and holds at any
+    /// retained mass
+    pub retention_masses: Vec<f64>,
     /// 2D: how long the square block may take to round (s)
     pub rounding_t: f64,
 }
@@ -111,7 +117,7 @@ impl Plan {
                 equilibrium_ratios: vec![0.3, 0.7],
                 equilibrium_masses: vec![10.0],
                 equilibrium_t: 0.02,
-                retention_mass: 10.0,
+                retention_masses: vec![10.0],
                 rounding_t: 0.05,
             }
         } else {
@@ -124,7 +130,7 @@ impl Plan {
                 equilibrium_ratios: vec![0.3, 0.5, 0.7],
                 equilibrium_masses: vec![10.0, 20.0, 30.0],
                 equilibrium_t: 0.08,
-                retention_mass: 10.0,
+                retention_masses: vec![10.0, 5.0, 2.5],
                 rounding_t: 0.05,
             }
         }
@@ -151,7 +157,9 @@ pub struct Validation {
     pub equilibrium: Vec<Equilibrium>,
     /// each ratio's large-drop limit (with several equilibrium masses)
     pub size_limits: Vec<SizeLimit>,
-    pub retention: Option<Retention>,
+    /// the droplets on the wall, in the order of the plan's `retention_masses`, up to the
+    /// first retained one
+    pub retention: Vec<Retention>,
 }
 
 /// Water's surface tension at 20 °C (N/m).
@@ -219,14 +227,21 @@ pub fn validate(
             checks.push(rounding_check(&r, plan.rounding_t));
         }
     }
-    let task = RetentionTask {
-        base: base.clone(),
-        mass_mg: plan.retention_mass,
-    };
-    let ret = one_kept(task, answers).ok();
-    if let Some(r) = &ret {
-        checks.extend(retention_checks(r, sigma, other, dim));
+    let mut ret = Vec::new();
+    for &mass_mg in &plan.retention_masses {
+        let task = RetentionTask {
+            base: base.clone(),
+            mass_mg,
+        };
+        if let Ok(r) = one_kept(task, answers) {
+            let held = r.retained();
+            ret.push(r);
+            if held {
+                break;
+            }
+        }
     }
+    checks.extend(retention_checks(&ret, sigma, other, dim));
     Ok(Validation {
         dim,
         checks,
@@ -268,7 +283,7 @@ pub fn validate_laplace(
         rayleigh: None,
         equilibrium: Vec::new(),
         size_limits: Vec::new(),
-        retention: None,
+        retention: Vec::new(),
     })
 }
 
@@ -500,6 +515,56 @@ mod tests {
         assert!((balance_2d(0.036, 0.072, h) - 1.0).abs() < 1e-12);
         // no hysteresis, no hold: the factor is infinite or negative
         assert!(furmidge_k(1e-4, 0.072, 3e-3, hysteresis(70.0, 60.0)) < 0.0);
+    }
+
+    fn on_wall(mass_mg: f64, status: &str, receding: f64, advancing: f64) -> Retention {
+        let area = mass_mg * 1e-6 / 1000.0 * 0.43;
+        Retention {
+            mass_mg,
+            status: Some(status.into()),
+            receding_deg: Some(receding),
+            advancing_deg: Some(advancing),
+            width_m: f64::NAN,
+            area_m2: area,
+            weight: 1000.0 * 9.8 * area,
+            interior_density_error: mass_mg * 1e-3,
+            mach: 0.01,
+            stable: true,
+            particle_speed_m_s: 0.2,
+        }
+    }
+
+    /// The balance is judged on the first retained droplet of the plan's order, the density
+    /// and Mach number on the standard (first) one, and a droplet that slid is named.
+    #[test]
+    fn the_balance_is_judged_on_the_first_retained_droplet() {
+        let runs = vec![
+            on_wall(10.0, "moving", 60.0, 79.0),
+            on_wall(5.0, "moving", 50.0, 67.0),
+            on_wall(2.5, "retent", 64.5, 78.5),
+        ];
+        assert_eq!(judged_retention(&runs).unwrap().mass_mg, 2.5);
+        assert_eq!(judged_retention(&runs[..2]).unwrap().mass_mg, 10.0);
+        assert!(judged_retention(&[]).is_none());
+        let rows = retention_checks(&runs, (0.072, "σ_E"), None, 2);
+        assert_eq!(rows.len(), 3, "{rows:?}");
+        let r = &runs[2];
+        let want = balance_2d(r.weight, 0.072, hysteresis(64.5, 78.5));
+        assert!(rows[0].check.contains("2.5 mg") && (rows[0].measured - want).abs() < 1e-12);
+        assert_eq!(
+            rows[0].verdict,
+            Verdict::judge(Some((0.8..=1.25).contains(&want)))
+        );
+        assert!(
+            rows[0].note.contains("10 mg, 5 mg not retained"),
+            "{}",
+            rows[0].note
+        );
+        assert!(rows[1].note.contains("10 mg") && (rows[1].measured - 0.01).abs() < 1e-12);
+        // none retained: the standard droplet's row says so and is not judged
+        let rows = retention_checks(&runs[..2], (0.072, "σ_E"), None, 2);
+        assert!(rows[0].check.contains("10 mg") && rows[0].verdict == Verdict::NotApplicable);
+        assert!(retention_checks(&[], (0.072, "σ_E"), None, 3).is_empty());
     }
 
     #[test]

@@ -27,6 +27,19 @@ pub struct Retention {
     pub particle_speed_m_s: f64,
 }
 
+impl Retention {
+    /// Whether the wall held the droplet (status `retent`).
+    pub fn retained(&self) -> bool {
+        self.status.as_deref() == Some("retent")
+    }
+}
+
+/// The droplet whose force balance is judged: the first of `runs` (the plan's order) that
+/// the wall retained, else the first (whose row then says it was not retained).
+pub fn judged_retention(runs: &[Retention]) -> Option<&Retention> {
+    runs.iter().find(|r| r.retained()).or(runs.first())
+}
+
 /// The retention run ([`retention`]) as a farm task.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RetentionTask {
@@ -145,16 +158,44 @@ pub fn balance_2d(weight_per_depth: f64, sigma: f64, hysteresis: f64) -> f64 {
     weight_per_depth / (sigma * hysteresis)
 }
 
-/// The retention check's rows: the retained droplet's force balance (Furmidge k in 3D, the
-/// exact 2D balance), its interior density error and its Mach number.
+/// The retention check's rows from the droplets on the wall (`runs`, in the plan's order):
+/// the force balance of the judged one ([`judged_retention`]; Furmidge k in 3D, the exact 2D
+/// balance), and the standard (first) droplet's interior density error and Mach number.
 pub fn retention_checks(
+    runs: &[Retention],
+    sigma: (f64, &str),
+    other: Option<(f64, &str)>,
+    dim: usize,
+) -> Vec<Check> {
+    let (Some(first), Some(r)) = (runs.first(), judged_retention(runs)) else {
+        return Vec::new();
+    };
+    let moved: Vec<String> = runs
+        .iter()
+        .take_while(|q| !q.retained())
+        .filter(|q| q.mass_mg != r.mass_mg)
+        .map(|q| format!("{} mg", q.mass_mg))
+        .collect();
+    let mut checks = balance_checks(r, sigma, other, dim);
+    if !moved.is_empty() {
+        for c in &mut checks {
+            c.note
+                .push_str(&format!("; {} not retained before it", moved.join(", ")));
+        }
+    }
+    checks.extend(standard_checks(first));
+    checks
+}
+
+/// The force balance row of the droplet `r`.
+fn balance_checks(
     r: &Retention,
     (sigma, sigma_name): (f64, &str),
     other: Option<(f64, &str)>,
     dim: usize,
 ) -> Vec<Check> {
     let mut checks = Vec::new();
-    let held = r.status.as_deref() == Some("retent");
+    let held = r.retained();
     let dcos = match (r.receding_deg, r.advancing_deg) {
         (Some(a), Some(b)) => hysteresis(a, b),
         _ => f64::NAN,
@@ -232,6 +273,12 @@ pub fn retention_checks(
         }
         checks.push(c);
     }
+    checks
+}
+
+/// The standard droplet's interior density error and Mach number.
+fn standard_checks(r: &Retention) -> Vec<Check> {
+    let mut checks = Vec::new();
     let mut c = Check::ratio(
         "interior density error, mean of abs(ρ/ρ₀ − 1) (weakly compressible: ≤ 0.01)",
         r.interior_density_error,
