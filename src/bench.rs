@@ -46,6 +46,11 @@ pub fn cohesion_keeping_sound_speed(c: f64, spacing_factor: f64) -> f64 {
     c / spacing_factor.sqrt()
 }
 
+/// NaN: the serde default of a record's figure that older files lack.
+fn nan() -> f64 {
+    f64::NAN
+}
+
 /// Its outcome.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BenchRow {
@@ -59,6 +64,10 @@ pub struct BenchRow {
     pub dx_m: f64,
     pub h_m: f64,
     pub steps: u64,
+    /// the simulated time the run reached (s): its end time, or less where the droplet left
+    /// the wall's lower end or the run blew up; NaN in records older than it
+    #[serde(default = "nan")]
+    pub sim_time_s: f64,
     pub wall_time_s: f64,
     pub steps_per_s: f64,
     pub fluid_particle_steps_per_s: f64,
@@ -152,12 +161,14 @@ pub struct ConvergenceRow {
     pub statuses: String,
     /// mean wall time of one run (s)
     pub wall_time_s: f64,
-    /// wall time per simulated second (s/s)
+    /// wall time per simulated second (s/s): the mean over the seeds of each run's wall time
+    /// over the simulated time it reached (a droplet that leaves the wall ends early)
     pub cost_per_sim_s: f64,
     pub fluid_particle_steps_per_s: f64,
 }
 
-/// Group the convergence runs by spacing (coarse to fine).
+/// Group the convergence runs by spacing (coarse to fine); `t_end` is the plan's simulated
+/// time, the cost's divisor for records that lack the time a run reached.
 pub fn convergence_rows(rows: &[BenchRow], t_end: f64) -> Vec<ConvergenceRow> {
     let mut out = Vec::new();
     for &f in &CONVERGENCE_SPACINGS {
@@ -205,7 +216,18 @@ pub fn convergence_rows(rows: &[BenchRow], t_end: f64) -> Vec<ConvergenceRow> {
             advancing_sd_deg: asd,
             statuses,
             wall_time_s: wall,
-            cost_per_sim_s: wall / t_end,
+            cost_per_sim_s: g
+                .iter()
+                .map(|r| {
+                    let t = if r.sim_time_s > 0.0 {
+                        r.sim_time_s
+                    } else {
+                        t_end
+                    };
+                    r.wall_time_s / t
+                })
+                .sum::<f64>()
+                / g.len() as f64,
             fluid_particle_steps_per_s: g.iter().map(|r| r.fluid_particle_steps_per_s).sum::<f64>()
                 / g.len() as f64,
         });
@@ -456,6 +478,7 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
         dx_m: c.dx(),
         h_m: c.sph.h,
         steps: 0,
+        sim_time_s: f64::NAN,
         wall_time_s: wall,
         steps_per_s: 0.0,
         fluid_particle_steps_per_s: 0.0,
@@ -487,6 +510,7 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
     BenchRow {
         n_fluid: s.n_fluid,
         steps: s.steps,
+        sim_time_s: s.t_end_s,
         wall_time_s: s.wall_time_s,
         steps_per_s: s.steps_per_s,
         fluid_particle_steps_per_s: s.fluid_particle_steps_per_s,
@@ -676,6 +700,7 @@ mod tests {
             dx_m: 1e-4,
             h_m: 2e-4,
             steps: 10,
+            sim_time_s: f64::NAN,
             wall_time_s: 2.0,
             steps_per_s: 5.0,
             fluid_particle_steps_per_s: 500.0,
@@ -740,5 +765,9 @@ mod tests {
         assert_eq!(c[2].read, 2);
         assert!(c[2].statuses.contains("UNSTABLE ×1"));
         assert!(!convergence_verdict(&c)[3].1);
+        // a run that ended early (its droplet left the wall) costs per the time it reached
+        rows[3].sim_time_s = 0.25;
+        let c = convergence_rows(&rows, 0.5);
+        assert!((c[1].cost_per_sim_s - (8.0 + 4.0 + 4.0) / 3.0).abs() < 1e-12);
     }
 }
