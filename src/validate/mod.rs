@@ -528,6 +528,8 @@ mod tests {
             area_m2: area,
             weight: 1000.0 * 9.8 * area,
             interior_density_error: mass_mg * 1e-3,
+            interior_density_mean: 0.0,
+            interior_density_sd: mass_mg * 1e-3,
             mach: 0.01,
             stable: true,
             particle_speed_m_s: 0.2,
@@ -565,6 +567,19 @@ mod tests {
         let rows = retention_checks(&runs[..2], (0.072, "σ_E"), None, 2);
         assert!(rows[0].check.contains("10 mg") && rows[0].verdict == Verdict::NotApplicable);
         assert!(retention_checks(&[], (0.072, "σ_E"), None, 3).is_empty());
+    }
+
+    /// The density error's parts: a uniform compression is all mean, a symmetric scatter all sd.
+    #[test]
+    fn the_density_error_splits_into_compression_and_scatter() {
+        let (abs, mean, sd) = density_errors([0.01, 0.01, 0.01].into_iter());
+        assert!((abs - 0.01).abs() < 1e-15 && (mean - 0.01).abs() < 1e-15 && sd < 1e-15);
+        let (abs, mean, sd) = density_errors([0.02, -0.02, 0.02, -0.02].into_iter());
+        assert!((abs - 0.02).abs() < 1e-15 && mean.abs() < 1e-15 && (sd - 0.02).abs() < 1e-15);
+        let (abs, mean, sd) = density_errors([0.03, -0.01].into_iter());
+        assert!((abs - 0.02).abs() < 1e-15 && (mean - 0.01).abs() < 1e-15);
+        assert!((sd - 0.02).abs() < 1e-15);
+        assert!(density_errors(std::iter::empty()).0.is_nan());
     }
 
     #[test]

@@ -16,6 +16,12 @@ pub struct Retention {
     pub weight: f64,
     /// mean |ρ/ρ₀ − 1| of the interior at the end
     pub interior_density_error: f64,
+    /// its two parts: the interior's mean ρ/ρ₀ − 1 (the bulk's compression) and the sd of
+    /// ρ/ρ₀ − 1 over its particles (the particle-scale scatter); NaN in records older than them
+    #[serde(default = "nan")]
+    pub interior_density_mean: f64,
+    #[serde(default = "nan")]
+    pub interior_density_sd: f64,
     /// largest fluid speed over the run's samples / c
     pub mach: f64,
     pub stable: bool,
@@ -87,15 +93,7 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
     let r_eq = equivalent_radius(D, n, &cfg);
     let inner = interior(&f.pos, r_eq);
     let rho0 = cfg.fluid.rho0;
-    let dens = if inner.is_empty() {
-        f64::NAN
-    } else {
-        inner
-            .iter()
-            .map(|&i| (f.rho[i] / rho0 - 1.0).abs())
-            .sum::<f64>()
-            / inner.len() as f64
-    };
+    let (dens, dens_mean, dens_sd) = density_errors(inner.iter().map(|&i| f.rho[i] / rho0 - 1.0));
     let width = if D == 3 {
         let ys: Vec<f64> = f
             .pos
@@ -127,10 +125,27 @@ fn retention_d<const D: usize>(base: &Config, mass_mg: f64) -> Result<Retention,
         area_m2: mass / rho0,
         weight: mass * cfg.fluid.g,
         interior_density_error: dens,
+        interior_density_mean: dens_mean,
+        interior_density_sd: dens_sd,
         mach: vmax / cfg.fluid.c,
         stable: res.summary.stable,
         particle_speed_m_s: particle_speed,
     })
+}
+
+/// Mean |e|, mean e and the population sd of e over the density errors `e` = ρ/ρ₀ − 1 (NaN
+/// for none): the first is the check's figure, the others split it into the bulk's compression
+/// and the particle-scale scatter (mean |e| ≈ √(2/π)·sd for a scatter much wider than the mean).
+pub fn density_errors(e: impl Iterator<Item = f64>) -> (f64, f64, f64) {
+    let e: Vec<f64> = e.collect();
+    if e.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    let n = e.len() as f64;
+    let mean = e.iter().sum::<f64>() / n;
+    let abs = e.iter().map(|x| x.abs()).sum::<f64>() / n;
+    let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    (abs, mean, sd)
 }
 
 /// The retention row's word on how still the droplet's particles are at the end.
@@ -285,7 +300,12 @@ fn standard_checks(r: &Retention) -> Vec<Check> {
         0.01,
         "",
         (0.0, 1.0),
-        format!("{} mg on the wall at the end", r.mass_mg),
+        format!(
+            "{} mg on the wall at the end; mean ρ/ρ₀ − 1 {:+.2} %, its sd over the particles {:.2} %",
+            r.mass_mg,
+            100.0 * r.interior_density_mean,
+            100.0 * r.interior_density_sd
+        ),
     );
     c.verdict = Verdict::judge(Some(r.interior_density_error <= 0.01));
     checks.push(c);
