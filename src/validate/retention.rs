@@ -273,15 +273,20 @@ fn balance_checks(
             1.0,
             "",
             (0.8, 1.25),
-            if held {
-                format!("exact for a retained 2D droplet; {}", particle_note(r))
-            } else {
-                format!(
-                    "not retained ({}); {}",
-                    r.status.as_deref().unwrap_or("no status"),
-                    particle_note(r)
-                )
-            },
+            format!(
+                "θR {:.1}°, θA {:.1}°; {}; {}",
+                r.receding_deg.unwrap_or(f64::NAN),
+                r.advancing_deg.unwrap_or(f64::NAN),
+                if held {
+                    "exact for a retained 2D droplet".to_string()
+                } else {
+                    format!(
+                        "not retained ({})",
+                        r.status.as_deref().unwrap_or("no status")
+                    )
+                },
+                particle_note(r)
+            ),
         );
         if !held {
             c.verdict = Verdict::NotApplicable;
