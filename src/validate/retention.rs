@@ -193,9 +193,10 @@ pub fn retention_checks(
         .collect();
     let mut checks = balance_checks(r, sigma, other, dim);
     if !moved.is_empty() {
+        let when = if r.retained() { "before it" } else { "either" };
         for c in &mut checks {
             c.note
-                .push_str(&format!("; {} not retained before it", moved.join(", ")));
+                .push_str(&format!("; {} not retained {when}", moved.join(", ")));
         }
     }
     checks.extend(standard_checks(first));
