@@ -576,6 +576,11 @@ mod tests {
             "{}",
             rows[0].note
         );
+        assert!(
+            rows[0].note.ends_with("5 mg not retained either"),
+            "{}",
+            rows[0].note
+        );
         assert!(retention_checks(&[], (0.072, "σ_E"), None, 3).is_empty());
     }
 
