@@ -557,29 +557,20 @@ mod tests {
             rows[0].verdict,
             Verdict::judge(Some((0.8..=1.25).contains(&want)))
         );
+        let note = &rows[0].note;
         assert!(
-            rows[0].note.contains("10 mg, 5 mg not retained"),
-            "{}",
-            rows[0].note
-        );
-        assert!(
-            rows[0].note.starts_with("θR 64.5°, θA 78.5°; exact"),
-            "{}",
-            rows[0].note
+            note.starts_with("θR 64.5°, θA 78.5°; exact")
+                && note.contains("10 mg, 5 mg not retained"),
+            "{note}"
         );
         assert!(rows[1].note.contains("10 mg") && (rows[1].measured - 0.01).abs() < 1e-12);
         // none retained: the standard droplet's row says so and is not judged
         let rows = retention_checks(&runs[..2], (0.072, "σ_E"), None, 2);
         assert!(rows[0].check.contains("10 mg") && rows[0].verdict == Verdict::NotApplicable);
+        let note = &rows[0].note;
         assert!(
-            rows[0].note.contains("not retained (moving)"),
-            "{}",
-            rows[0].note
-        );
-        assert!(
-            rows[0].note.ends_with("5 mg not retained either"),
-            "{}",
-            rows[0].note
+            note.contains("not retained (moving)") && note.ends_with("5 mg not retained either"),
+            "{note}"
         );
         assert!(retention_checks(&[], (0.072, "σ_E"), None, 3).is_empty());
     }
