@@ -15,6 +15,7 @@ use crate::calibrate::objective::deviation_pct;
 use crate::config::Config;
 use crate::experiment::Observation;
 use crate::output::write_atomic;
+use crate::results::nan;
 use crate::run;
 use crate::sph::integrate;
 use crate::validate::{ff_profile, kirkwood_buff_sigma};
@@ -44,11 +45,6 @@ pub struct Point {
 /// P_coh/B fixed gives c ∝ Δx^−½ (and Δt ∝ Δx^{3/2} through the sound CFL).
 pub fn cohesion_keeping_sound_speed(c: f64, spacing_factor: f64) -> f64 {
     c / spacing_factor.sqrt()
-}
-
-/// NaN: the serde default of a record's figure that older files lack.
-fn nan() -> f64 {
-    f64::NAN
 }
 
 /// Its outcome.

@@ -13,6 +13,12 @@ pub use outcome::SimOutcome;
 pub use reading::{Reading, Readings};
 pub use simulation::{Cause, Instability, Plan, SimulationSummary, StopReason};
 
+/// NaN: the serde default of a record's figure that older files lack
+/// (`#[serde(default = "nan")]` with this in scope).
+pub fn nan() -> f64 {
+    f64::NAN
+}
+
 use serde::{Deserialize, Serialize};
 
 /// Where a calibration keeps the validation of its best parameters.

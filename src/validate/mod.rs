@@ -74,10 +74,7 @@ pub use retention::*;
 pub use rounding::*;
 pub use surface_energy::*;
 
-/// NaN: the serde default of a record's figure that older files lack.
-fn nan() -> f64 {
-    f64::NAN
-}
+use crate::results::nan;
 
 /// How much to run.
 #[derive(Clone, Debug)]
