@@ -191,26 +191,25 @@ pub fn retention_checks(
         .filter(|q| q.mass_mg != r.mass_mg)
         .map(|q| format!("{} mg", q.mass_mg))
         .collect();
-    let mut checks = balance_checks(r, sigma, other, dim);
+    let mut balance = balance_check(r, sigma, other, dim);
     if !moved.is_empty() {
         let when = if r.retained() { "before it" } else { "either" };
-        for c in &mut checks {
-            c.note
-                .push_str(&format!("; {} not retained {when}", moved.join(", ")));
-        }
+        balance
+            .note
+            .push_str(&format!("; {} not retained {when}", moved.join(", ")));
     }
+    let mut checks = vec![balance];
     checks.extend(standard_checks(first));
     checks
 }
 
 /// The force balance row of the droplet `r`.
-fn balance_checks(
+fn balance_check(
     r: &Retention,
     (sigma, sigma_name): (f64, &str),
     other: Option<(f64, &str)>,
     dim: usize,
-) -> Vec<Check> {
-    let mut checks = Vec::new();
+) -> Check {
     let held = r.retained();
     let dcos = match (r.receding_deg, r.advancing_deg) {
         (Some(a), Some(b)) => hysteresis(a, b),
@@ -262,7 +261,7 @@ fn balance_checks(
         } else if dcos <= 0.0 {
             c.verdict = Verdict::Warn;
         }
-        checks.push(c);
+        c
     } else {
         let mut c = Check::ratio(
             format!("ρgA / ({sigma_name} (cos θR − cos θA)), {} mg", r.mass_mg),
@@ -292,9 +291,8 @@ fn balance_checks(
         if !held {
             c.verdict = Verdict::NotApplicable;
         }
-        checks.push(c);
+        c
     }
-    checks
 }
 
 /// The standard droplet's interior density error and Mach number.
