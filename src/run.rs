@@ -62,6 +62,9 @@ pub struct Sample {
     pub contact_high: f64,
     /// wetted wall particles
     pub n_wet: usize,
+    /// the lowest wetted wall particle's height (m): how far it lies below `contact_low` is how
+    /// far the wetted band leads the advancing contact line of a sliding droplet
+    pub wet_low: f64,
     /// the step size (s)
     pub dt: f64,
     /// contact angles at this time, when asked for and readable
@@ -371,9 +374,21 @@ pub fn sample<const D: usize>(
         contact_low: lo,
         contact_high: hi,
         n_wet: sim.wall.wet.iter().filter(|&&w| w).count(),
+        wet_low: lowest_wet(sim),
         dt: sim.dt(),
         angles: a.as_ref().map(|a| a.readings()).unwrap_or_default(),
     }
+}
+
+/// The lowest height of a wetted wall particle, NaN while none is wetted.
+fn lowest_wet<const D: usize>(sim: &Simulation<D>) -> f64 {
+    let w = &sim.wall;
+    w.pos
+        .iter()
+        .zip(&w.wet)
+        .filter(|(_, wet)| **wet)
+        .map(|(p, _)| p[D - 1])
+        .fold(f64::NAN, f64::min)
 }
 
 /// The acoustic and force CFL limits of Δt ([`integrate::dt_sound`]; [`integrate::dt_force`]
@@ -736,6 +751,7 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
             "contact_low_m",
             "contact_high_m",
             "n_wet",
+            "wet_low_m",
             "dt_s",
             "receding_deg",
             "receding_err_deg",
@@ -760,6 +776,7 @@ pub fn timeseries_csv<const D: usize>(samples: &[Sample]) -> Vec<u8> {
             .map(|x| format!("{x:e}")),
         );
         r.push(s.n_wet.to_string());
+        r.push(format!("{:e}", s.wet_low));
         r.push(format!("{:e}", s.dt));
         let g = &s.angles;
         for a in [
@@ -842,6 +859,31 @@ mod tests {
         assert_ne!(started, run(&[]));
     }
 
+    /// `wet_low` is the lowest wetted wall particle's height, NaN before any is wetted, and it
+    /// follows the wall's flags, not the fluid.
+    #[test]
+    fn the_wet_band_s_low_end_is_the_lowest_wetted_wall_particle() {
+        let cfg = Config::defaults(2).unwrap();
+        let (mut sim, sc) = setup::<2>(&cfg).unwrap();
+        sim.wall.wet.iter_mut().for_each(|w| *w = false);
+        assert!(sample(&sim, sc.dx, None).wet_low.is_nan());
+        let zs: Vec<f64> = sim.wall.pos.iter().map(|p| p[1]).collect();
+        let picks = [0, 1, zs.len() / 2];
+        for &j in &picks {
+            sim.wall.wet[j] = true;
+        }
+        let want = picks.iter().map(|&j| zs[j]).fold(f64::INFINITY, f64::min);
+        assert_eq!(sample(&sim, sc.dx, None).wet_low, want);
+        assert!(want.is_finite());
+        let s = timeseries_csv::<2>(&[sample(&sim, sc.dx, None)]);
+        let text = String::from_utf8(s).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let k = head.iter().position(|&h| h == "wet_low_m").unwrap();
+        assert_eq!(row[k].parse::<f64>().unwrap(), want);
+    }
+
     #[test]
     fn the_scaled_push_is_the_wall_strength_over_the_fluids() {
         let mut cfg = Config::defaults(3).unwrap();
@@ -891,6 +933,7 @@ mod tests {
                     contact_low: 0.0,
                     contact_high: 0.0,
                     n_wet: 0,
+                    wet_low: 0.0,
                     dt: 1e-5,
                     angles: Readings::new(
                         Some(Reading::new(r + (k % 3) as f64 - 1.0, 1.0)),

@@ -482,6 +482,7 @@ mod tests {
                 contact_low: 0.0,
                 contact_high: 0.0,
                 n_wet: 0,
+                wet_low: 0.0,
                 dt: 1.0,
                 angles: Default::default(),
             })
