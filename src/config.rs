@@ -210,10 +210,14 @@ pub struct WallConfig {
     pub above_m: f64,
     /// lateral margin each side of the block, 3D only (m)
     pub lateral_margin_m: f64,
-    /// `distance` or `cell`, see [`crate::sph::wall`]
+    /// `distance`, `cell` or `coverage`, see [`crate::sph::wall`]
     pub wet_rule: WetRule,
     /// wet radius of the distance rule, in units of Δx
     pub wet_radius_dx: f64,
+    /// the coverage rule's φ: the fraction of a wall particle's empty density share
+    /// (ρ₀ − its wall part) the fluid must fill to wet it ([`crate::sph::wall::wets_by_coverage`])
+    #[serde(default = "default_wet_coverage")]
+    pub wet_coverage: f64,
     /// clamp the wall particles' EOS pressure at zero. A wall particle's summation density
     /// lacks the half space behind it, so without the clamp a dry wall reads ρ ≈ ρ₀/2 and a
     /// pressure near −B that sucks fluid into the wall (an artefact of the layer count).
@@ -253,6 +257,10 @@ pub struct WallConfig {
     /// with `push_factor = 0` the wall acts on the fluid only through the pair force and the
     /// boundary force, the hard wall of the sharp-kink mean field (docs/physics.md, finding 14)
     pub in_density: bool,
+}
+
+fn default_wet_coverage() -> f64 {
+    0.5
 }
 
 /// The run.
@@ -446,6 +454,7 @@ impl Config {
                 lateral_margin_m: 0.002,
                 wet_rule: WetRule::Distance,
                 wet_radius_dx: 1.2,
+                wet_coverage: default_wet_coverage(),
                 clamp_negative_pressure: true,
                 pressure: crate::sph::wall::WallPressure::Summation,
                 mass_ratio: 1.0,
@@ -672,6 +681,7 @@ impl Config {
             non_negative("wall.above_m", w.above_m)?;
             non_negative("wall.lateral_margin_m", w.lateral_margin_m)?;
             positive("wall.wet_radius_dx", w.wet_radius_dx)?;
+            in_range("wall.wet_coverage", w.wet_coverage, 0.05, 1.0)?;
             if w.wet_radius_dx * dx > self.sph.h {
                 return Err(invalid(format!(
                     "wall.wet_radius_dx = {} reaches beyond h",
@@ -1008,6 +1018,14 @@ mod tests {
             (
                 "scene.pack_iterations=-1",
                 "scene.pack_iterations = -1: invalid value",
+            ),
+            (
+                "wall.wet_coverage=0",
+                "wall.wet_coverage must be in [0.05, 1]",
+            ),
+            (
+                "wall.wet_coverage=1.5",
+                "wall.wet_coverage must be in [0.05, 1]",
             ),
         ] {
             let e = Config::resolve(Some(3), None, &[set.into()])

@@ -196,6 +196,7 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         }),
         wet_rule: cfg.wall.wet_rule,
         wet_radius: cfg.wall.wet_radius_dx * sc.dx,
+        wet_coverage: cfg.wall.wet_coverage,
         wall_pressure_floor: cfg.wall.clamp_negative_pressure,
         wall_pressure: cfg.wall.pressure,
         push_fw: cfg.wall.push_factor * push(cfg.surface.s_fw),

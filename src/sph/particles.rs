@@ -65,6 +65,8 @@ pub struct Wall<const D: usize> {
     pub p_rho2: Vec<f64>,
     /// Wetted for good once touched (thesis §3.4.5).
     pub wet: Vec<bool>,
+    /// In the face layer, the one nearest the fluid (the largest x: the wall's normal is +x).
+    pub face: Vec<bool>,
 }
 
 impl<const D: usize> Wall<D> {
@@ -77,6 +79,7 @@ impl<const D: usize> Wall<D> {
             p: vec![0.0; n],
             p_rho2: vec![0.0; n],
             wet: vec![false; n],
+            face: vec![false; n],
         }
     }
 

@@ -17,7 +17,9 @@ use super::particles::{Fluid, Wall};
 use super::thermostat::{Thermostat, pair_noise};
 use super::vector::{Vector, axpy, dot, is_finite, norm2, sub};
 use super::viscosity::Monaghan;
-use super::wall::{WallPressure, WetRule, extrapolated_pressure, wets_by_distance};
+use super::wall::{
+    WallPressure, WetRule, extrapolated_pressure, wets_by_coverage, wets_by_distance,
+};
 pub use crate::results::simulation::{Cause, Instability, Plan};
 use rayon::prelude::*;
 
@@ -62,6 +64,8 @@ pub struct Params<const D: usize> {
     pub wet_rule: WetRule,
     /// wet radius of the distance rule (m)
     pub wet_radius: f64,
+    /// the coverage rule's filled fraction φ ([`super::wall::wets_by_coverage`])
+    pub wet_coverage: f64,
     /// clamp wall pressures at zero (see `WallConfig::clamp_negative_pressure`)
     pub wall_pressure_floor: bool,
     /// the wall's own pressure or the fluid's extrapolated ([`super::wall`])
@@ -338,6 +342,13 @@ impl<const D: usize> Simulation<D> {
             .map(|(p, r)| p / (r * r))
             .collect();
         wall.rho_wall = rho_wall;
+        // layers lie at least h/4 apart, so a hundredth of h separates the face from the next
+        let face_x = wall
+            .pos
+            .iter()
+            .map(|p| p[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        wall.face = wall.pos.iter().map(|p| p[0] > face_x - 0.01 * h).collect();
         let dt = params.dt;
         let mut sim = Self {
             fluid: Fluid::new(fluid_pos, fluid_vel),
@@ -661,6 +672,8 @@ impl<const D: usize> Simulation<D> {
                         .for_each_in_stencil(p, |j, _| self.wall.wet[j as usize] = true);
                 }
             }
+            // read from the wall's summation density in `wall_density`
+            WetRule::Coverage => {}
         }
     }
 
@@ -768,8 +781,21 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let eos = self.params.eos;
+        let coverage =
+            (self.params.wet_rule == WetRule::Coverage).then_some(self.params.wet_coverage);
         for &j in &self.active_wall {
             let j = j as usize;
+            if let Some(phi) = coverage
+                && wall.face[j]
+                && wets_by_coverage(
+                    wall.rho[j] - wall.rho_wall[j],
+                    wall.rho_wall[j],
+                    eos.rho0,
+                    phi,
+                )
+            {
+                wall.wet[j] = true;
+            }
             let p = match self.params.wall_pressure {
                 WallPressure::Extrapolated => {
                     let (a, b) = self.wall_weight[j];

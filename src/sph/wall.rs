@@ -9,6 +9,13 @@
 //!   just over the lattice spacing) of the wall particle, i.e. only where the liquid actually
 //!   touches. With it the contact line is pinned by the weaker s_fn ahead of it, which is what
 //!   lets a droplet be retained.
+//! - [`WetRule::Coverage`]: the fluid fills at least `wet_coverage` of what the wall leaves
+//!   empty in the wall particle's summation density, (ρ − ρ_wall) ≥ φ (ρ₀ − ρ_wall), i.e. the
+//!   liquid covers the wall there rather than reaching it with an edge particle. Under a
+//!   contact line about half the support's fluid side is filled, so at φ above one half the
+//!   advancing edge rests on dry wall until it has moved over it; the rule does not depend on
+//!   how close a single agitated particle comes. It reads the face layer only (docs/physics.md,
+//!   finding 25).
 //!
 //! The wall particles' pressure (`wall.pressure`) is either their own equation of state at
 //! their summation density ([`WallPressure::Summation`], the thesis's dynamic boundary) or the
@@ -72,12 +79,26 @@ pub enum WetRule {
     Cell,
     /// fluid within the wet radius
     Distance,
+    /// fluid filling at least the wet coverage of the wall particle's empty density share
+    Coverage,
 }
 
 /// The distance rule: wetted if a fluid particle is within `radius`.
 #[inline]
 pub fn wets_by_distance(r: f64, radius: f64) -> bool {
     r <= radius
+}
+
+/// The coverage rule: wetted when the fluid's share of the wall particle's summation density,
+/// `fluid_share` = Σ_fluid m W, fills at least `phi` of what its wall share `wall_share` leaves
+/// of ρ₀. The solver asks it of the face layer only (the layers below, whose fluid share is set
+/// by the gap to the liquid more than by the liquid's cover, stay dry, as the distance rule at
+/// radii short of the second layer leaves them); a particle whose wall share alone reaches ρ₀
+/// is never wetted.
+#[inline]
+pub fn wets_by_coverage(fluid_share: f64, wall_share: f64, rho0: f64, phi: f64) -> bool {
+    let empty = rho0 - wall_share;
+    empty > 0.0 && fluid_share >= phi * empty
 }
 
 #[cfg(test)]
@@ -110,6 +131,19 @@ mod tests {
         // two fluid neighbours at 100 and 300 Pa, weights 3 and 1
         assert_eq!(extrapolated_pressure(3.0 * 100.0 + 300.0, 4.0), 150.0);
         assert_eq!(extrapolated_pressure(0.0, 0.0), 0.0);
+    }
+
+    /// The face of the 2D W3 wall at 3Δx (four layers, m = 0.9757 ρ₀Δx²) has a wall share of
+    /// 733.4 kg/m³: half its empty 266.6 wets it, less does not; a full wall share never wets.
+    #[test]
+    fn coverage_rule_reads_the_filled_fraction_of_the_face() {
+        let (face, rho0) = (733.4, 1000.0);
+        assert!(wets_by_coverage(0.5 * 266.6, face, rho0, 0.5));
+        assert!(!wets_by_coverage(0.49 * 266.6, face, rho0, 0.5));
+        assert!(wets_by_coverage(0.9 * 266.6, face, rho0, 0.9));
+        assert!(!wets_by_coverage(0.8 * 266.6, face, rho0, 0.9));
+        assert!(!wets_by_coverage(500.0, 1000.0, rho0, 0.05));
+        assert!(!wets_by_coverage(500.0, 1000.1, rho0, 0.05));
     }
 
     #[test]

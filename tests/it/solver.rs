@@ -335,6 +335,53 @@ fn the_thesis_cell_rule_wets_more_wall_than_the_distance_rule() {
     assert!(nc > nd + 10, "cell rule wetted {nc}, distance rule {nd}");
 }
 
+/// The coverage rule wets only the face, and a shorter band than the distance rule, the
+/// shorter the more it asks filled: the 2D W3 cell's 5 mg cap after 10 ms.
+#[test]
+fn the_coverage_rule_wets_the_covered_face_only() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs/physics/W3-core-pack-anneal-2d.toml");
+    let run = |sets: &[&str]| {
+        let mut all = vec![
+            "scene.mass_mg=5",
+            "run.t_end=0.01",
+            "sph.thermostat_v=0.21",
+            "sph.thermostat_rate=100",
+        ];
+        all.extend_from_slice(sets);
+        let all: Vec<String> = all.iter().map(|s| s.to_string()).collect();
+        let c = Config::resolve(Some(2), Some(&file), &all).unwrap();
+        run::simulate::<2>(&c, &RunOptions::default(), &mut quiet).unwrap()
+    };
+    let wet = |r: &run::RunResult<2>| -> Vec<[f64; 2]> {
+        (0..r.sim.wall.wet.len())
+            .filter(|&j| r.sim.wall.wet[j])
+            .map(|j| [r.sim.wall.pos[j][0], r.sim.wall.pos[j][1]])
+            .collect()
+    };
+    let rd = run(&[]);
+    let half = run(&["wall.wet_rule=\"coverage\""]);
+    let full = run(&["wall.wet_rule=\"coverage\"", "wall.wet_coverage=0.9"]);
+    let face = half
+        .sim
+        .wall
+        .pos
+        .iter()
+        .map(|p| p[0])
+        .fold(f64::MIN, f64::max);
+    let (nd, nh, nf) = (wet(&rd).len(), wet(&half).len(), wet(&full).len());
+    assert!(
+        wet(&half).iter().all(|p| (p[0] - face).abs() < 1e-12),
+        "a layer below the face was wetted"
+    );
+    // measured 34 / 32 / 30: the wet band ends one wall particle short of the distance
+    // rule's at each edge for φ = 0.5, two for φ = 0.9
+    assert!(
+        nf < nh && nh < nd && nd - nf >= 3,
+        "coverage 0.9 {nf}, 0.5 {nh}, distance {nd}"
+    );
+}
+
 /// The summary's first layer: the thesis's block (unjittered) starts with its first layer at Δx/2 from the
 /// wall's face, and its adhesion pulls it in within 200 steps (Δt = 1 µs; 0.436Δx measured
 /// at the commit that added this); without a wall there is none.
