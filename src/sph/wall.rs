@@ -1,5 +1,5 @@
 //! Wet detection for wall particles (thesis §3.4.5): every wall particle starts non-wetted and
-//! becomes wetted for good once a fluid particle comes close. "Close" has two readings:
+//! becomes wetted for good once a fluid particle comes close. "Close" has three readings:
 //!
 //! - [`WetRule::Cell`], the thesis's own: a fluid particle in the wall particle's cell of the
 //!   h-grid or an adjacent one, i.e. anywhere up to 2h away along an axis. In practice this wets
