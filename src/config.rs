@@ -490,6 +490,41 @@ impl Config {
         })
     }
 
+    /// This configuration without a wall: `wall.enabled = false` and every key only a wall
+    /// reads — the rest of the `wall` section and the fluid–wall keys of `surface` (s_fw, s_fn,
+    /// core_fw, fw_fixed_core) — at [`Config::defaults`]' value. Runs that differ only in
+    /// their wall are then one configuration, so a wall-free task's stored answer
+    /// ([`crate::farm::answers`]) serves every wall variant of a parameter set.
+    pub fn without_wall(&self) -> Config {
+        let d = Config::defaults(self.scene.dim).expect("a configuration's dim is 2 or 3");
+        let mut c = self.clone();
+        c.wall = WallConfig {
+            enabled: false,
+            ..d.wall
+        };
+        c.surface.s_fw = d.surface.s_fw;
+        c.surface.s_fn = d.surface.s_fn;
+        c.surface.core_fw = d.surface.core_fw;
+        c.surface.fw_fixed_core = d.surface.fw_fixed_core;
+        c
+    }
+
+    /// This configuration with its wall wetted alike everywhere, s_fw = s_fn = `s`, and the
+    /// keys that only tell wetted from dry wall particles (`wall.wet_rule`, `wet_radius_dx`,
+    /// `wet_coverage`) at [`Config::defaults`]' value: with one strength for both, which
+    /// particles are wet changes no force, so runs that differ only in those keys are one
+    /// configuration (as [`Config::without_wall`]).
+    pub fn with_uniform_wall(&self, s: f64) -> Config {
+        let d = Config::defaults(self.scene.dim).expect("a configuration's dim is 2 or 3");
+        let mut c = self.clone();
+        c.surface.s_fw = s;
+        c.surface.s_fn = s;
+        c.wall.wet_rule = d.wall.wet_rule;
+        c.wall.wet_radius_dx = d.wall.wet_radius_dx;
+        c.wall.wet_coverage = d.wall.wet_coverage;
+        c
+    }
+
     /// Lattice spacing Δx (m).
     pub fn dx(&self) -> f64 {
         if self.scene.dx_m > 0.0 {
@@ -921,6 +956,40 @@ mod tests {
         c2.validate().unwrap();
         c3.validate().unwrap();
         assert!(Config::defaults(4).is_err());
+    }
+
+    /// Two sets that differ only in their wall are one set without it, and only in their wet
+    /// rule one set on a uniform wall; a key outside those stays the set's own.
+    #[test]
+    fn a_set_without_its_wall_forgets_every_wall_key() {
+        let sets = |s: &[&str]| {
+            let s: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+            Config::resolve(Some(3), None, &s).unwrap()
+        };
+        let a = sets(&["fluid.c=12"]);
+        let b = sets(&[
+            "fluid.c=12",
+            "wall.layers=5",
+            "wall.wet_rule=coverage",
+            "wall.wet_coverage=0.8",
+            "wall.slip=true",
+            "surface.s_fw=0.02",
+            "surface.s_fn=0.01",
+            "surface.core_fw=0.3",
+            "surface.fw_fixed_core=true",
+        ]);
+        assert_ne!(a, b);
+        assert_eq!(a.without_wall(), b.without_wall());
+        assert!(!b.without_wall().wall.enabled);
+        assert_eq!(a.without_wall().fluid.c, 12.0);
+        b.without_wall().validate().unwrap();
+        let (ua, ub) = (a.with_uniform_wall(0.03), b.with_uniform_wall(0.03));
+        assert_eq!((ub.surface.s_fw, ub.surface.s_fn), (0.03, 0.03));
+        assert_eq!(ub.wall.wet_rule, ua.wall.wet_rule);
+        assert_eq!(ub.wall.wet_coverage, ua.wall.wet_coverage);
+        // the wall's other keys still tell the two apart
+        assert_ne!(ua, ub);
+        assert_eq!(ub.wall.layers, 5);
     }
 
     #[test]

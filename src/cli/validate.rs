@@ -22,6 +22,12 @@ pub struct ValidateArgs {
     /// each finished run is kept in its `answers/`, so the same command resumes an interrupted job
     #[arg(long)]
     out: Option<PathBuf>,
+    /// keep and read the finished runs' answers in this folder instead of the output folder's
+    /// `answers/`: validations of variants of one parameter set can share one, and a run
+    /// that reads none of the keys they differ in (the free drops and the Rayleigh and block
+    /// runs read no wall key, the uniform-wall equilibrium runs no wet-rule key) runs once
+    #[arg(long, value_name = "DIR")]
+    answers: Option<PathBuf>,
     /// only the Rayleigh oscillation, of free drops of these masses (mg, comma-separated), each
     /// relaxed as in the full plan: how frequency and damping change with the drop's size
     #[arg(long, value_name = "MASSES", conflicts_with = "quick")]
@@ -68,7 +74,7 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         let job = if a.laplace { "laplace" } else { "validate" };
         PathBuf::from(format!("reports/runs/{job}-{dim}d"))
     });
-    let answers = match Answers::of_output(&out) {
+    let answers = match answers_of(&a, &out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };
@@ -105,6 +111,14 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         ("config.toml", toml.as_bytes()),
     ];
     finish(&out, &files, &md, started)
+}
+
+/// The answers folder of a job writing to `out`: `--answers` or `out`'s own.
+fn answers_of(a: &ValidateArgs, out: &Path) -> Result<Answers, String> {
+    match &a.answers {
+        Some(dir) => Answers::open(dir),
+        None => Answers::of_output(out),
+    }
 }
 
 /// Write `files` into the folder `out` (each atomically), print the table `md` and the time.
@@ -163,7 +177,7 @@ fn rayleigh_sweep(
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("reports/runs/rayleigh-{dim}d")));
-    let answers = match Answers::of_output(&out) {
+    let answers = match answers_of(a, &out) {
         Ok(a) => a,
         Err(e) => return input_error(e),
     };

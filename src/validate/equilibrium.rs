@@ -116,17 +116,15 @@ pub fn equilibrium_sizes(
     let mut tasks: Vec<EquilibriumTask> = Vec::new();
     for &mass in masses {
         for &r in ratios {
-            let mut c = base.clone();
-            c.scene.mass_mg = mass;
-            c.fluid.g = 0.0;
             // with one profile for both the moments cancel exactly: s_fw = r·s_ff
             let s = if ff_profile(base) == fw_profile(base) {
-                r * c.surface.s_ff
+                r * base.surface.s_ff
             } else {
-                r * c.surface.s_ff * moments
+                r * base.surface.s_ff * moments
             };
-            c.surface.s_fw = s;
-            c.surface.s_fn = s;
+            let mut c = base.with_uniform_wall(s);
+            c.scene.mass_mg = mass;
+            c.fluid.g = 0.0;
             c.run.t_end = t_end;
             c.measure.angle_window = 0.25;
             if bracket {

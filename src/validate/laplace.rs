@@ -345,7 +345,7 @@ pub fn laplace(
     let tasks: Vec<FreeDropTask> = masses
         .iter()
         .map(|&mass_mg| FreeDropTask {
-            base: base.clone(),
+            base: base.without_wall(),
             mass_mg,
             t_end,
         })

@@ -192,7 +192,7 @@ pub fn validate(
     // followed for three periods of the frequency the liquid's tension predicts
     let ray = one_kept(
         RayleighCheckTask {
-            base: base.clone(),
+            base: base.without_wall(),
             mass_mg: plan.rayleigh_mass,
             t_relax: plan.rayleigh_relax.max(base.sph.nu_start_until_s),
             t_obs: plan.rayleigh_obs,
@@ -217,7 +217,7 @@ pub fn validate(
     checks.extend(size_limit_checks(&limits));
     if dim == 2 {
         let task = RoundingTask {
-            base: base.clone(),
+            base: base.without_wall(),
             t_end: plan.rounding_t,
         };
         if let Ok(r) = one_kept(task, answers) {

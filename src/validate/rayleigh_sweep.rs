@@ -147,7 +147,7 @@ pub fn rayleigh_sweep(
         .iter()
         .flat_map(|&mass_mg| {
             kicks.iter().map(move |&kick| RayleighTask {
-                base: base.clone(),
+                base: base.without_wall(),
                 mass_mg,
                 kick,
                 t_relax,

@@ -301,6 +301,40 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         .lines()
         .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"));
     assert_eq!(rows.count(), 3, "{md}");
+    // a wet-rule variant sharing the answers: its free drops, block and uniform-wall
+    // equilibrium runs are the first job's (a free drop started would panic), only its
+    // droplets on the wall run
+    let variant = crate::cli::tmp("validate-variant");
+    let shared = out.join("answers");
+    let mut v = args.to_vec();
+    v.truncate(v.len() - 2);
+    v.extend([
+        "--set",
+        "wall.wet_rule=coverage",
+        "--out",
+        variant.to_str().unwrap(),
+        "--answers",
+        shared.to_str().unwrap(),
+    ]);
+    let (code, _, err) = crate::cli::dropcal_env(&v, &[("DROPCAL_PANIC_ON", "free drop")]);
+    assert_eq!(code, 0, "{err}");
+    for kind in ["free-drop", "rayleigh-check", "rounding", "equilibrium"] {
+        assert!(
+            err.lines().any(
+                |l| l.contains(&format!("validate-{kind} tasks answered before"))
+                    && l.ends_with("running the other 0")
+            ),
+            "{kind}: {err}"
+        );
+    }
+    assert!(!err.contains("validate-retention tasks answered"), "{err}");
+    assert!(!variant.join("answers").exists());
+    let json = |dir: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("validation.json")).unwrap())
+            .unwrap()
+    };
+    assert_eq!(json(&variant)["laplace"], json(&out)["laplace"]);
+    std::fs::remove_dir_all(&variant).ok();
     let (code, _, _) = crate::cli::dropcal(&["validate", "--dim", "5"]);
     assert_eq!(code, 2);
     let (code, _, err) =
@@ -510,4 +544,64 @@ fn a_square_block_rounds_only_when_the_fluid_is_a_liquid() {
     let inviscid = Config::resolve(Some(2), None, &["sph.alpha_visc=0".into()]).unwrap();
     let round = validate::block_rounding(&inviscid, 0.05).unwrap();
     assert!((round.caliper_ratio - 1.078).abs() < 0.02, "{round:?}");
+}
+
+/// A run that cannot read a key does not key its stored answer by it: the 2D free drop of the
+/// thesis's set and of the same set on another wall (coverage rule, other strengths, more
+/// layers, a slipping jittered face) are bit for bit one answer when run afresh, and the second
+/// finds the first's answer kept; likewise the uniform-wall equilibrium run under another wet
+/// rule. A wall-rule variant of `validate` then reruns only its wall rows.
+#[test]
+fn runs_that_cannot_read_a_key_share_their_stored_answer() {
+    let set = |extra: &[&str]| {
+        let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        Config::resolve(Some(2), None, &sets).unwrap()
+    };
+    let thesis = set(&[]);
+    let other_wall = set(&[
+        "wall.wet_rule=coverage",
+        "wall.wet_coverage=0.9",
+        "wall.layers=6",
+        "wall.slip=true",
+        "wall.jitter=0.2",
+        "surface.s_fw=0.6",
+        "surface.s_fn=0.1",
+    ]);
+    let other_rule = set(&[
+        "wall.wet_rule=coverage",
+        "wall.wet_coverage=0.9",
+        "surface.s_fn=0.1",
+    ]);
+    let dir = std::env::temp_dir().join(format!("dropcal-it-keys-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let answers = dropcal::farm::Answers::open(&dir).unwrap();
+    let drop = |c: &Config, a| format!("{:?}", validate::laplace(c, &[2.5], 0.004, a).unwrap());
+    let free = drop(&other_wall, None);
+    assert_eq!(drop(&thesis, None), free);
+    assert_eq!(drop(&thesis, Some(&answers)), free);
+    assert_eq!(answers.len(), 1);
+    assert_eq!(drop(&other_wall, Some(&answers)), free);
+    assert_eq!(answers.len(), 1, "the other wall's free drop ran again");
+    let eq = |c: &Config, a| {
+        format!(
+            "{:?}",
+            validate::equilibrium_sizes(c, &[2.5], &[0.5], 0.004, a)
+        )
+    };
+    let fresh = eq(&other_rule, None);
+    assert!(fresh.contains("stable: true"), "{fresh}");
+    assert_eq!(eq(&thesis, None), fresh);
+    assert_eq!(eq(&thesis, Some(&answers)), fresh);
+    assert_eq!(answers.len(), 2);
+    assert_eq!(eq(&other_rule, Some(&answers)), fresh);
+    assert_eq!(
+        answers.len(),
+        2,
+        "the other wet rule's equilibrium ran again"
+    );
+    // a key the run reads is still its own answer
+    let stronger = set(&["surface.s_ff=0.5"]);
+    assert_ne!(drop(&stronger, Some(&answers)), free);
+    assert_eq!(answers.len(), 3);
+    let _ = std::fs::remove_dir_all(&dir);
 }
