@@ -192,6 +192,13 @@ pub struct SurfaceConfig {
     /// (the wall's excluded volume fixed: the sharp-kink premise of Young's relation); false:
     /// the whole profile at s_fw or s_fn
     pub fw_fixed_core: bool,
+    /// the fluid–wall pair force's support as a fraction β of h: f(r/(βh)) for r ≤ βh, zero
+    /// beyond, so a fluid particle feels the wall's adhesion only from its nearest rows and
+    /// the wetted and dry strengths mix less at the contact line (1: the kernel's support, the
+    /// thesis's). The pressure and viscous terms keep h; the mean field of the wall scales
+    /// as β^(D+2) ([`crate::validate::fw_moment`]). In [0.25, 1]
+    #[serde(default = "one")]
+    pub fw_support: f64,
     /// how s is read: `si`, `mm-mg-ms` or `acceleration`
     pub s_unit: SUnit,
 }
@@ -261,6 +268,10 @@ pub struct WallConfig {
 
 fn default_wet_coverage() -> f64 {
     0.5
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// The run.
@@ -444,6 +455,7 @@ impl Config {
                 core_ff: 0.0,
                 core_fw: 0.0,
                 fw_fixed_core: false,
+                fw_support: 1.0,
                 s_unit: SUnit::MmMgMs,
             },
             wall: WallConfig {
@@ -492,7 +504,7 @@ impl Config {
 
     /// This configuration without a wall: `wall.enabled = false` and every key only a wall
     /// reads — the rest of the `wall` section and the fluid–wall keys of `surface` (s_fw, s_fn,
-    /// core_fw, fw_fixed_core) — at [`Config::defaults`]' value. Runs that differ only in
+    /// core_fw, fw_fixed_core, fw_support) — at [`Config::defaults`]' value. Runs that differ only in
     /// their wall are then one configuration, so a wall-free task's stored answer
     /// ([`crate::farm::answers`]) serves every wall variant of a parameter set.
     pub fn without_wall(&self) -> Config {
@@ -506,6 +518,7 @@ impl Config {
         c.surface.s_fn = d.surface.s_fn;
         c.surface.core_fw = d.surface.core_fw;
         c.surface.fw_fixed_core = d.surface.fw_fixed_core;
+        c.surface.fw_support = d.surface.fw_support;
         c
     }
 
@@ -640,6 +653,7 @@ impl Config {
         ] {
             in_range(n, v, 0.0, hi)?;
         }
+        in_range("surface.fw_support", self.surface.fw_support, 0.25, 1.0)?;
         non_negative("sph.thermostat_v", self.sph.thermostat_v)?;
         non_negative("sph.thermostat_rate", self.sph.thermostat_rate)?;
         if self.sph.thermostat_v > 0.0 {
@@ -977,6 +991,7 @@ mod tests {
             "surface.s_fn=0.01",
             "surface.core_fw=0.3",
             "surface.fw_fixed_core=true",
+            "surface.fw_support=0.6",
         ]);
         assert_ne!(a, b);
         assert_eq!(a.without_wall(), b.without_wall());
@@ -1095,6 +1110,14 @@ mod tests {
             (
                 "wall.wet_coverage=1.5",
                 "wall.wet_coverage must be in [0.05, 1]",
+            ),
+            (
+                "surface.fw_support=0.2",
+                "surface.fw_support must be in [0.25, 1]",
+            ),
+            (
+                "surface.fw_support=1.5",
+                "surface.fw_support must be in [0.25, 1]",
             ),
         ] {
             let e = Config::resolve(Some(3), None, &[set.into()])

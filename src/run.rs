@@ -170,6 +170,7 @@ pub fn params<const D: usize>(cfg: &Config, sc: &scene::Scene<D>) -> Params<D> {
         visc_start_until: cfg.sph.nu_start_until_s,
         ff_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_ff),
         fw_profile: PairProfile::new(cfg.surface.profile, cfg.surface.core_fw),
+        fw_support: cfg.surface.fw_support,
         k_ff: unit.accel_coefficient(cfg.surface.s_ff, m, D),
         k_fw: unit.accel_coefficient(cfg.surface.s_fw, m, D),
         k_fn: unit.accel_coefficient(cfg.surface.s_fn, m, D),

@@ -35,6 +35,9 @@ pub struct Params<const D: usize> {
     /// the pairwise force's profiles: fluid–fluid and fluid–wall
     pub ff_profile: PairProfile,
     pub fw_profile: PairProfile,
+    /// the fluid–wall pair force's support over h, β ∈ [0.25, 1] (`surface.fw_support`): the
+    /// profile is read at q = r/(βh)
+    pub fw_support: f64,
     /// Per-pair acceleration coefficients (m/s²) of the pairwise force: fluid–fluid,
     /// fluid–wetted wall, fluid–non-wetted wall (scale·s/m, see [`super::pairwise::SUnit`]).
     pub k_ff: f64,
@@ -967,7 +970,7 @@ impl<const D: usize> Simulation<D> {
             wall: &self.wall,
             adhesion: self.plan.adhesion,
             visc,
-            inv_h,
+            inv_h_pair: inv_h / prm.fw_support,
         });
         let (fw, fluid) = (&self.fw, &self.fluid);
         let (thermostat, step, inv_sqrt_dt) = (prm.thermostat, self.step, 1.0 / self.dt.sqrt());
@@ -1086,8 +1089,8 @@ struct WallPairs<'a, const D: usize, K: Kernel<D>> {
     adhesion: bool,
     /// the viscosity of this step ([`Params::visc_at`])
     visc: Monaghan,
-    /// 1/h
-    inv_h: f64,
+    /// 1/(βh): the pair force's inverse support ([`Params::fw_support`])
+    inv_h_pair: f64,
 }
 
 impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
@@ -1131,7 +1134,7 @@ impl<const D: usize, K: Kernel<D>> WallPairs<'_, D, K> {
                 sc.fw_k[e] = if wet { prm.k_fw } else { prm.k_fn };
             }
         }
-        let (k, v, inv_h) = (self.kernel, self.visc, self.inv_h);
+        let (k, v, inv_h) = (self.kernel, self.visc, self.inv_h_pair);
         let (adhesion, fixed_core, k_ff, m) =
             (self.adhesion, prm.fw_fixed_core, prm.k_ff, prm.m_wall);
         let profile = prm.fw_profile;
@@ -1277,9 +1280,16 @@ mod tests {
     /// The accelerations the step computed, against every pair term evaluated twice, once from
     /// each side, summed in list order (the form of eq. 3.22 before the third-law pass): they
     /// must agree bit for bit, for both force profiles, viscosity on and the wall wetted; with
-    /// `slip` the wall pairs have no viscous term (`wall.slip`).
-    fn third_law_pass_matches_the_double_evaluation(profile: &str, slip: bool, thermostat: bool) {
+    /// `slip` the wall pairs have no viscous term (`wall.slip`); with `fw_support` β < 1 the wall
+    /// pairs' profile is read at r/(βh) and pairs beyond βh carry no adhesion.
+    fn third_law_pass_matches_the_double_evaluation(
+        profile: &str,
+        slip: bool,
+        thermostat: bool,
+        fw_support: f64,
+    ) {
         let sets = [
+            format!("surface.fw_support={fw_support}"),
             format!("sph.thermostat_v={}", if thermostat { 0.02 } else { 0.0 }),
             "sph.thermostat_rate=300".to_string(),
             format!("wall.slip={slip}"),
@@ -1312,7 +1322,7 @@ mod tests {
             ),
             None => 0.0,
         };
-        let mut moving = 0;
+        let (mut moving, mut beyond) = (0, 0);
         for i in 0..f.len() {
             let mut sum = [0.0; 3];
             let (js, rs) = sim.ff.of(i);
@@ -1336,7 +1346,10 @@ mod tests {
                 };
                 let coef = f.p_rho2[i] + w.p[j] / (w.rho[j] * w.rho[j]) + viscous;
                 let kk = if w.wet[j] { prm.k_fw } else { prm.k_fn };
-                let s = -prm.m_wall * coef * k.dw_dr(r) - kk * prm.fw_profile.f(r * inv_h);
+                // the solver's operands: r · 1/(βh)
+                let adhesion = kk * prm.fw_profile.f(r * (inv_h / fw_support));
+                beyond += usize::from(r > fw_support / inv_h);
+                let s = -prm.m_wall * coef * k.dw_dr(r) - adhesion;
                 axpy(&mut sum, s / r, &rij);
             }
             assert_eq!(sum, f.acc[i], "particle {i} ({profile})");
@@ -1346,28 +1359,41 @@ mod tests {
             "the viscosity was exercised ({moving} approaching pairs)"
         );
         assert!(!sim.fw.is_empty() && w.wet.iter().any(|&x| x));
+        if fw_support < 1.0 {
+            assert!(
+                beyond > 100,
+                "{beyond} wall pairs beyond the pair force's support"
+            );
+        }
     }
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_thesis_profile() {
-        third_law_pass_matches_the_double_evaluation("thesis", false, false);
+        third_law_pass_matches_the_double_evaluation("thesis", false, false, 1.0);
     }
 
     /// The thermostat's pair term ([`super::thermostat`]) rides on the same stored gᵢⱼ: the
     /// noise is the pair's, so the third law holds with it bit for bit.
     #[test]
     fn third_law_pass_matches_the_double_evaluation_with_the_thermostat() {
-        third_law_pass_matches_the_double_evaluation("thesis", false, true);
+        third_law_pass_matches_the_double_evaluation("thesis", false, true, 1.0);
+    }
+
+    /// A fluid–wall pair force of support 0.6h (`surface.fw_support`): the pairs between 0.6h
+    /// and h keep their pressure and viscosity and lose their adhesion.
+    #[test]
+    fn a_narrower_wall_support_reads_the_profile_at_r_over_beta_h() {
+        third_law_pass_matches_the_double_evaluation("thesis", false, false, 0.6);
     }
 
     #[test]
     fn a_slip_wall_has_no_viscous_term() {
-        third_law_pass_matches_the_double_evaluation("thesis", true, false);
+        third_law_pass_matches_the_double_evaluation("thesis", true, false, 1.0);
     }
 
     #[test]
     fn third_law_pass_matches_the_double_evaluation_tartakovsky_profile() {
-        third_law_pass_matches_the_double_evaluation("tartakovsky", false, false);
+        third_law_pass_matches_the_double_evaluation("tartakovsky", false, false, 1.0);
     }
 
     /// XSPH's drift correction is the pair sum of [`super::xsph`] over each particle's list,

@@ -83,11 +83,11 @@ pub fn mean_cosine_angle_deg(a_deg: f64, b_deg: f64) -> f64 {
 
 /// Young's angle (degrees) of a wall wetted everywhere at s_fw, with mean-field tensions:
 /// cos θ = 2 (s_fw M_fw)/(s_ff M_ff) − 1, M the profiles' moment that sets the surface tension
-/// (∫q⁴f in 3D, ∫q³f in 2D; the wall lattice has the fluid's spacing), so with one profile for
-/// both cos θ = 2 s_fw/s_ff − 1.
+/// (∫q⁴f in 3D, ∫q³f in 2D; the wall lattice has the fluid's spacing; the wall's over its own
+/// support, [`fw_moment`]), so with one profile and support for both cos θ = 2 s_fw/s_ff − 1.
 pub fn young_angle_deg(cfg: &Config) -> f64 {
     let k = if cfg.scene.dim == 3 { 4 } else { 3 };
-    let ratio = cfg.surface.s_fw * profile_moment(fw_profile(cfg), k)
+    let ratio = cfg.surface.s_fw * fw_moment(cfg, k)
         / (cfg.surface.s_ff * profile_moment(ff_profile(cfg), k));
     (2.0 * ratio - 1.0).clamp(-1.0, 1.0).acos().to_degrees()
 }
@@ -111,13 +111,13 @@ pub fn equilibrium_sizes(
     answers: Option<&crate::farm::Answers>,
 ) -> Vec<Equilibrium> {
     let k = if base.scene.dim == 3 { 4 } else { 3 };
-    let moments = profile_moment(ff_profile(base), k) / profile_moment(fw_profile(base), k);
+    let moments = profile_moment(ff_profile(base), k) / fw_moment(base, k);
     let bracket = base.scene.start == crate::config::StartShape::Cap;
     let mut tasks: Vec<EquilibriumTask> = Vec::new();
     for &mass in masses {
         for &r in ratios {
-            // with one profile for both the moments cancel exactly: s_fw = r·s_ff
-            let s = if ff_profile(base) == fw_profile(base) {
+            // with one profile and support for both the moments cancel exactly: s_fw = r·s_ff
+            let s = if ff_profile(base) == fw_profile(base) && base.surface.fw_support == 1.0 {
                 r * base.surface.s_ff
             } else {
                 r * base.surface.s_ff * moments

@@ -13,6 +13,13 @@ pub fn fw_profile(cfg: &Config) -> PairProfile {
     PairProfile::new(cfg.surface.profile, cfg.surface.core_fw)
 }
 
+/// The fluid–wall profile's moment ∫₀¹ qᵏ f(q/β) dq = β^(k+1) ∫₀¹ uᵏ f(u) du, β the pair
+/// force's support over h (`surface.fw_support`): the wall's mean-field adhesion against the
+/// fluid's own at the same h (k = 4 in 3D, 3 in 2D, as [`kirkwood_buff_sigma`]).
+pub fn fw_moment(cfg: &Config, k: i32) -> f64 {
+    cfg.surface.fw_support.powi(k + 1) * profile_moment(fw_profile(cfg), k)
+}
+
 /// ∫₀¹ qᵏ f(q) dq by the midpoint rule (f is smooth; 2000 points give 1e-7 relative).
 pub fn profile_moment(profile: PairProfile, k: i32) -> f64 {
     let n = 2000;

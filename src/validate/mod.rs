@@ -349,6 +349,29 @@ mod tests {
         assert_eq!(kirkwood_buff_sigma(3, THESIS, 0.0, 4e-4, dx3), 0.0);
     }
 
+    /// The wall's moment over a support βh is ∫₀¹ qᵏ f(q/β) dq, here by the midpoint rule on
+    /// [0, β] against β^(k+1) times the full one; at β = 0.5 in 3D Young's 90° then needs
+    /// s_fw = 2⁵ · s_ff/2.
+    #[test]
+    fn a_narrower_wall_support_scales_the_walls_moment_as_beta_to_the_k_plus_1() {
+        let mut cfg = Config::defaults(3).unwrap();
+        cfg.surface.fw_support = 0.5;
+        let n = 20000;
+        let direct = (0..n)
+            .map(|i| {
+                let q = 0.5 * (i as f64 + 0.5) / n as f64;
+                q.powi(4) * fw_profile(&cfg).f(q / 0.5)
+            })
+            .sum::<f64>()
+            * 0.5
+            / n as f64;
+        let scaled = fw_moment(&cfg, 4);
+        assert!((scaled / direct - 1.0).abs() < 1e-6, "{scaled} vs {direct}");
+        assert!((scaled / profile_moment(fw_profile(&cfg), 4) - 1.0 / 32.0).abs() < 1e-12);
+        cfg.surface.s_fw = 16.0 * cfg.surface.s_ff;
+        assert!((young_angle_deg(&cfg) - 90.0).abs() < 1e-9);
+    }
+
     #[test]
     fn the_pair_virial_of_a_lattice_matches_its_mean_field_integral() {
         // interior of a 2D square lattice: −(n/2D)·ρ k Σ r f(r/h) → −(ρ k n/4)·2π h³ ∫q² f dq
