@@ -74,9 +74,8 @@ impl FreeDrop {
 }
 
 pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
-    let mut c = base.clone();
+    let mut c = base.without_wall();
     c.scene.mass_mg = mass_mg;
-    c.wall.enabled = false;
     c.fluid.g = 0.0;
     c.run.t_end = t_end;
     c

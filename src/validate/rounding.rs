@@ -52,8 +52,7 @@ impl crate::farm::Work for RoundingTask {
 /// A square 2D block of the parameter set's fluid (20 × 20 particles) without wall or gravity
 /// over `t_end`: a liquid rounds to a disc, a pinned lattice stays a square.
 pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
-    let mut c = base.clone();
-    c.wall.enabled = false;
+    let mut c = base.without_wall();
     c.fluid.g = 0.0;
     c.scene.n_particles = 400;
     // the check is whether a square rounds: it starts as one whatever the scheme's start
