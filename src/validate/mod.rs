@@ -333,6 +333,23 @@ mod tests {
         assert!((caliper_ratio(&disc) - 1.0).abs() < 0.01);
     }
 
+    /// The W3 2D cell's strengths are set from σ = 0.072 N/m, so its 400-particle block (area
+    /// 400 m/ρ₀ = 3.903e-6 m², R = 1.1146 mm) swings with ω₂ = √(6σ/ρR³) = 558.5 rad/s: one
+    /// period 0.011249 s, under half of 0.05 s; a shorter run caps the window at half its length.
+    #[test]
+    fn the_rounding_window_is_one_l2_period_of_the_blocks_disc() {
+        let cell = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("docs/physics/W3-core-pack-anneal-2d.toml");
+        let cfg = Config::resolve(Some(2), Some(&cell), &[]).unwrap();
+        let sigma = mean_field_sigma(&cfg).unwrap();
+        assert!((sigma - 0.072).abs() < 1e-4, "{sigma}");
+        assert!((rounding_window(&cfg, 400, 0.05) - 0.011249).abs() < 2e-6);
+        assert_eq!(rounding_window(&cfg, 400, 0.02), 0.01);
+        // four times the area: R doubles, the period grows 2^1.5
+        let ratio = rounding_window(&cfg, 1600, 1.0) / rounding_window(&cfg, 400, 1.0);
+        assert!((ratio - 2f64.powf(1.5)).abs() < 1e-9, "{ratio}");
+    }
+
     #[test]
     fn the_mean_field_tension_reproduces_the_thesis_resolution_factors() {
         let dx3 = (7.65031e-9f64 / 1000.0).cbrt();

@@ -5,11 +5,21 @@ use super::*;
 /// The block-rounding run's figures.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Rounding {
-    /// largest over smallest width of the particle cloud over 36 directions, at the start and
-    /// at the end
+    /// largest over smallest width of the particle cloud over 36 directions ([`caliper_ratio`])
+    /// at the start and at the end
     pub caliper_ratio_start: f64,
     pub caliper_ratio: f64,
+    /// the caliper ratio's mean, least and largest value over the run's last `window_s`
+    /// ([`rounding_window`]: one period of the rounded block's l = 2 oscillation), read
+    /// `readings` times at equal intervals
+    pub caliper_ratio_mean: f64,
+    pub caliper_ratio_min: f64,
+    pub caliper_ratio_max: f64,
+    pub window_s: f64,
+    pub readings: usize,
     pub stable: bool,
+    /// where a run that blew up did so: the time (s) and the solver's words
+    pub blew_up: Option<(f64, String)>,
 }
 
 /// Largest over smallest width of a 2D point cloud over 36 directions: √2 for a square, 1 for
@@ -49,9 +59,9 @@ impl crate::farm::Work for RoundingTask {
     }
 }
 
-/// A square 2D block of the parameter set's fluid (20 × 20 particles) without wall or gravity
-/// over `t_end`: a liquid rounds to a disc, a pinned lattice stays a square.
-pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
+/// The block's configuration: the parameter set's fluid as a square of 20 × 20 particles
+/// without wall or gravity, run to `t_end`.
+fn block_config(base: &Config, t_end: f64) -> Config {
     let mut c = base.without_wall();
     c.fluid.g = 0.0;
     c.scene.n_particles = 400;
@@ -60,33 +70,91 @@ pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
     c.run.t_end = t_end;
     c.run.t_gravity = 0.0;
     c.measure.angles_in_timeseries = false;
-    let (sim0, _) = run::setup::<2>(&c).map_err(|e| e.to_string())?;
-    let start = caliper_ratio(&sim0.fluid.pos);
-    let r =
-        run::simulate::<2>(&c, &RunOptions::default(), &mut |_| {}).map_err(|e| e.to_string())?;
+    c
+}
+
+/// The time over which the block's shape is averaged: one period 2π/ω₂ of the l = 2
+/// oscillation of a disc of the block's area (ω₂² = 6σ/(ρR³), [`rayleigh_omega`], σ the
+/// set's mean-field tension), at most half the run. A square that rounds overshoots and
+/// oscillates: a low-viscosity liquid's block swings between elongations of 5–15 % for longer
+/// than 0.05 s, so the caliper ratio at one instant reads the swing's phase (docs/physics.md,
+/// finding 27); over a whole period the phase averages out and a square that stays a square
+/// still reads its own ratio.
+pub fn rounding_window(cfg: &Config, n_particles: usize, t_end: f64) -> f64 {
+    let r = equivalent_radius(2, n_particles, cfg);
+    let period = mean_field_sigma(cfg)
+        .filter(|s| *s > 0.0)
+        .map(|s| 2.0 * std::f64::consts::PI / rayleigh_omega(2, s, cfg.fluid.rho0, r));
+    period.map_or(0.5 * t_end, |p| p.min(0.5 * t_end))
+}
+
+/// A square 2D block of the parameter set's fluid (20 × 20 particles) without wall or gravity
+/// over `t_end`: a liquid rounds to a disc, a pinned lattice stays a square. The caliper ratio
+/// is read at 50 equal steps over the last [`rounding_window`] and at the end.
+pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
+    const READINGS: usize = 50;
+    let c = block_config(base, t_end);
+    let (mut sim, _) = run::setup::<2>(&c).map_err(|e| e.to_string())?;
+    let start = caliper_ratio(&sim.fluid.pos);
+    let window_s = rounding_window(&c, sim.fluid.len(), t_end);
+    let eps = 1e-6 * c.sph.dt;
+    let every = window_s / READINGS as f64;
+    let mut next = t_end - window_s + every;
+    let mut readings = Vec::with_capacity(READINGS);
+    let mut blew_up = None;
+    while sim.time() < t_end - eps {
+        if let Err(e) = sim.step() {
+            blew_up = Some((sim.time(), e.to_string()));
+            break;
+        }
+        if sim.time() >= next - eps {
+            readings.push(caliper_ratio(&sim.fluid.pos));
+            next += every;
+        }
+    }
+    let n = readings.len().max(1) as f64;
+    let fold = |f: fn(f64, f64) -> f64, init: f64| readings.iter().copied().fold(init, f);
     Ok(Rounding {
         caliper_ratio_start: start,
-        caliper_ratio: caliper_ratio(&r.sim.fluid.pos),
-        stable: r.summary.stable,
+        caliper_ratio: caliper_ratio(&sim.fluid.pos),
+        caliper_ratio_mean: readings.iter().sum::<f64>() / n,
+        caliper_ratio_min: fold(f64::min, f64::INFINITY),
+        caliper_ratio_max: fold(f64::max, f64::NEG_INFINITY),
+        window_s,
+        readings: readings.len(),
+        stable: blew_up.is_none(),
+        blew_up,
     })
 }
 
-/// The rounding check's row (2D): the block's caliper ratio after `t` s at most 1.1.
+/// The rounding check's row (2D): the block's caliper ratio, averaged over the last period of
+/// its oscillation before `t` s, at most 1.1; a block that blew up fails.
 pub fn rounding_check(r: &Rounding, t: f64) -> Check {
+    let note = match &r.blew_up {
+        Some((at, why)) => format!("blew up at t = {at:.5} s: {why}"),
+        None => format!(
+            "mean of {} readings over the last {:.4} s (one l = 2 period of the disc at the \
+             mean-field σ); {:.3}–{:.3} over it, {:.3} at the end, {:.3} at the start (a \
+             square: √2); a disc reads 1",
+            r.readings,
+            r.window_s,
+            r.caliper_ratio_min,
+            r.caliper_ratio_max,
+            r.caliper_ratio,
+            r.caliper_ratio_start
+        ),
+    };
     let mut c = Check::ratio(
         format!(
-            "a square block without wall or gravity rounds: caliper max/min after {} s",
-            t
+            "a square block without wall or gravity rounds: caliper max/min over the last \
+             period before {t} s, mean"
         ),
-        r.caliper_ratio,
+        r.caliper_ratio_mean,
         1.0,
         "",
         (0.0, 1.1),
-        format!(
-            "{:.3} at the start (a square: √2); a disc reads 1",
-            r.caliper_ratio_start
-        ),
+        note,
     );
-    c.verdict = Verdict::judge(Some(r.caliper_ratio <= 1.1));
+    c.verdict = Verdict::judge(Some(r.stable && r.caliper_ratio_mean <= 1.1));
     c
 }

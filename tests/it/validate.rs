@@ -529,9 +529,13 @@ fn the_density_check_tells_a_stiff_fluid_from_a_soft_one() {
     }
 }
 
-/// The 2D block test of a liquid: the thesis's 2D table with α_Π = 0.1 stays a square after
-/// 0.05 s (caliper max/min 1.279, the square's is 1.414), without artificial viscosity it
-/// rounds (1.078): the check tells a pinned lattice from a liquid.
+/// The 2D block test of a liquid, judged on the caliper ratio's mean over the last l = 2
+/// period before 0.05 s (docs/physics.md, finding 27): the thesis's 2D table with α_Π = 0.1
+/// stays a square (1.278, hardly moving over the window; the square's is 1.414); without
+/// artificial viscosity it rounds but swings between 1.07 and 1.30 (mean 1.167), so the end's
+/// 1.078, which an instantaneous reading passed, is the swing's phase; the thermostatted W3
+/// cell at c = 15 m/s rounds (1.080, its swing 1.04–1.14). The check tells a pinned lattice and
+/// a sloshing block from a rounded liquid.
 #[test]
 fn a_square_block_rounds_only_when_the_fluid_is_a_liquid() {
     let thesis = Config::resolve(Some(2), None, &[]).unwrap();
@@ -540,10 +544,41 @@ fn a_square_block_rounds_only_when_the_fluid_is_a_liquid() {
         stuck.stable && (stuck.caliper_ratio_start - 2f64.sqrt()).abs() < 0.02,
         "{stuck:?}"
     );
-    assert!((stuck.caliper_ratio - 1.279).abs() < 0.02, "{stuck:?}");
+    assert!((stuck.caliper_ratio_mean - 1.278).abs() < 0.01, "{stuck:?}");
+    assert!(
+        stuck.caliper_ratio_max - stuck.caliper_ratio_min < 0.01,
+        "{stuck:?}"
+    );
+    assert_eq!(stuck.readings, 50, "{stuck:?}");
     let inviscid = Config::resolve(Some(2), None, &["sph.alpha_visc=0".into()]).unwrap();
-    let round = validate::block_rounding(&inviscid, 0.05).unwrap();
-    assert!((round.caliper_ratio - 1.078).abs() < 0.02, "{round:?}");
+    let sloshing = validate::block_rounding(&inviscid, 0.05).unwrap();
+    assert!(
+        (sloshing.caliper_ratio - 1.078).abs() < 0.01,
+        "{sloshing:?}"
+    );
+    assert!(
+        (sloshing.caliper_ratio_mean - 1.167).abs() < 0.01,
+        "{sloshing:?}"
+    );
+    assert!(
+        sloshing.caliper_ratio_max - sloshing.caliper_ratio_min > 0.2,
+        "{sloshing:?}"
+    );
+    let cell = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs/physics/W3-core-pack-anneal-2d.toml");
+    let thermostat = [
+        "sph.nu=1e-8".to_string(),
+        "sph.thermostat_v=0.21".into(),
+        "sph.thermostat_rate=100".into(),
+    ];
+    let liquid = Config::resolve(Some(2), Some(&cell), &thermostat).unwrap();
+    let round = validate::block_rounding(&liquid, 0.05).unwrap();
+    assert!((round.caliper_ratio_mean - 1.080).abs() < 0.01, "{round:?}");
+    assert!(round.caliper_ratio_mean <= 1.1, "{round:?}");
+    let check = validate::rounding_check(&round, 0.05);
+    assert_eq!(check.verdict, validate::Verdict::Pass, "{check:?}");
+    let check = validate::rounding_check(&sloshing, 0.05);
+    assert_eq!(check.verdict, validate::Verdict::Warn, "{check:?}");
 }
 
 /// A run that cannot read a key does not key its stored answer by it: the 2D free drop of the
