@@ -37,6 +37,11 @@ pub struct ValidateArgs {
     /// `answers/`
     #[arg(long, conflicts_with = "rayleigh")]
     laplace: bool,
+    /// how long the free drops of the Laplace rows run after their agitated start (s) [default:
+    /// the plan's 0.03, with --quick 0.01]; a longer run samples their centre pressures longer
+    /// at the same spacing, so the fit's errors shrink as 1/√t
+    #[arg(long, value_name = "S", conflicts_with = "rayleigh")]
+    laplace_t: Option<f64>,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
     /// mode's frequency does not depend on them
     #[arg(long, value_name = "KICKS", requires = "rayleigh", default_value = "1")]
@@ -88,7 +93,15 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
         },
         if a.quick { " (quick)" } else { "" }
     );
-    let plan = validate::Plan::new(a.quick);
+    let mut plan = validate::Plan::new(a.quick);
+    if let Some(t) = a.laplace_t {
+        if !(t.is_finite() && t > 0.0 && t <= 10.0) {
+            return input_error(format!(
+                "--laplace-t {t}: the free drops' time after their agitated start must be in (0, 10] s"
+            ));
+        }
+        plan.laplace_t = t;
+    }
     let job = if a.laplace {
         validate::validate_laplace
     } else {

@@ -149,17 +149,22 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
 /// (docs/physics.md, finding 22: 20 samples left the 3D fit at r² 0.64).
 pub const PRESSURE_SAMPLES: f64 = 400.0;
 
+/// The widest spacing of a free drop's pressure samples (s): the full plan's (its 0.03 s over
+/// [`PRESSURE_SAMPLES`]). A longer run takes more samples at this spacing, so its mean gains
+/// what the longer series holds (`validate --laplace-t`).
+pub const PRESSURE_SAMPLE_SPACING: f64 = 0.03 / PRESSURE_SAMPLES;
+
 /// The batches of a free drop's pressure series for its standard error ([`batch_means`]).
 pub const PRESSURE_BATCHES: usize = 10;
 
-/// When a free drop's pressures are sampled: (first sample, interval), [`PRESSURE_SAMPLES`]
-/// over the run after an agitated start that lasts `settle` (s), the second half of them kept.
+/// When a free drop's pressures are sampled: (first sample, interval) over the run after an
+/// agitated start that lasts `settle` (s), the second half of them kept: [`PRESSURE_SAMPLES`]
+/// of them, or as many more as keep them [`PRESSURE_SAMPLE_SPACING`] apart.
 fn pressure_samples(t_end: f64, settle: f64, dt: f64) -> (f64, f64) {
     let settle = settle.min(t_end);
-    (
-        settle + 0.5 * (t_end - settle),
-        ((t_end - settle) / PRESSURE_SAMPLES).max(dt),
-    )
+    let span = t_end - settle;
+    let n = PRESSURE_SAMPLES.max((span / PRESSURE_SAMPLE_SPACING).round());
+    (settle + 0.5 * span, (span / n).max(dt))
 }
 
 /// A free drop's centre at one instant: the means over the particles within R/2 of the centre
@@ -520,6 +525,13 @@ mod tests {
         assert!((t0 - 0.065).abs() < 1e-15 && (every - 0.03 / 400.0).abs() < 1e-15);
         // an agitated start longer than the run: samples at the end only, one step apart
         assert_eq!(pressure_samples(0.01, 0.05, 1e-6), (0.01, 1e-6));
+        // a short run keeps 400 samples, closer together
+        assert_eq!(pressure_samples(0.06, 0.05, 1e-6).1, (0.06 - 0.05) / 400.0);
+        // five times the full plan's 0.03 s: five times the samples at its spacing
+        let (t0, every) = pressure_samples(0.2, 0.05, 1e-6);
+        assert!((t0 - 0.125).abs() < 1e-15, "{t0}");
+        assert!((every - 0.03 / 400.0).abs() < 1e-15, "{every}");
+        assert_eq!(((0.2 - 0.05) / every).round(), 2000.0);
     }
 
     /// ρ|v − v̄|²/D: zero for a drop that moves as a whole, and the formula for two particles

@@ -301,6 +301,36 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         .lines()
         .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"));
     assert_eq!(rows.count(), 3, "{md}");
+    // longer free drops: 0.036 s instead of the quick plan's 0.01 s run afresh and sample at
+    // the full plan's spacing (0.03 s / 400), 480 over the run of which the second half's 241
+    // (both its ends) are kept
+    let longer = crate::cli::tmp("validate-laplace-t");
+    let mut l = args.to_vec();
+    l.truncate(l.len() - 2);
+    l.extend(["--laplace", "--laplace-t", "0.036", "--out"]);
+    l.push(longer.to_str().unwrap());
+    let (code, lap_t, err) = crate::cli::dropcal(&l);
+    assert_eq!(code, 0, "{err}");
+    let kept = |md: &str| -> Vec<u64> {
+        md.split("## The free drops")
+            .nth(1)
+            .unwrap()
+            .lines()
+            .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"))
+            .map(|l| l.split('|').nth(4).unwrap().trim().parse().unwrap())
+            .collect()
+    };
+    assert_eq!(kept(&md), vec![200; 3], "{md}");
+    assert_eq!(kept(&lap_t), vec![241; 3], "{lap_t}");
+    std::fs::remove_dir_all(&longer).ok();
+    for bad in ["0", "-1", "nan", "11"] {
+        let flag = format!("--laplace-t={bad}");
+        let mut b = args.to_vec();
+        b.push(&flag);
+        let (code, _, err) = crate::cli::dropcal(&b);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--laplace-t"), "{bad}: {err}");
+    }
     // a wet-rule variant sharing the answers: its free drops, block and uniform-wall
     // equilibrium runs are the first job's (a free drop started would panic), only its
     // droplets on the wall run
