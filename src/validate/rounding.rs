@@ -17,9 +17,15 @@ pub struct Rounding {
     pub caliper_ratio_max: f64,
     pub window_s: f64,
     pub readings: usize,
-    pub stable: bool,
     /// where a run that blew up did so: the time (s) and the solver's words
     pub blew_up: Option<(f64, String)>,
+}
+
+impl Rounding {
+    /// The block ran to its end.
+    pub fn stable(&self) -> bool {
+        self.blew_up.is_none()
+    }
 }
 
 /// Largest over smallest width of a 2D point cloud over 36 directions: √2 for a square, 1 for
@@ -112,17 +118,19 @@ pub fn block_rounding(base: &Config, t_end: f64) -> Result<Rounding, String> {
             next += every;
         }
     }
-    let n = readings.len().max(1) as f64;
+    let mean = match readings.len() {
+        0 => f64::NAN,
+        n => readings.iter().sum::<f64>() / n as f64,
+    };
     let fold = |f: fn(f64, f64) -> f64, init: f64| readings.iter().copied().fold(init, f);
     Ok(Rounding {
         caliper_ratio_start: start,
         caliper_ratio: caliper_ratio(&sim.fluid.pos),
-        caliper_ratio_mean: readings.iter().sum::<f64>() / n,
+        caliper_ratio_mean: mean,
         caliper_ratio_min: fold(f64::min, f64::INFINITY),
         caliper_ratio_max: fold(f64::max, f64::NEG_INFINITY),
         window_s,
         readings: readings.len(),
-        stable: blew_up.is_none(),
         blew_up,
     })
 }
@@ -155,6 +163,6 @@ pub fn rounding_check(r: &Rounding, t: f64) -> Check {
         (0.0, 1.1),
         note,
     );
-    c.verdict = Verdict::judge(Some(r.stable && r.caliper_ratio_mean <= 1.1));
+    c.verdict = Verdict::judge(Some(r.stable() && r.caliper_ratio_mean <= 1.1));
     c
 }

@@ -571,7 +571,7 @@ fn a_square_block_rounds_only_when_the_fluid_is_a_liquid() {
     let thesis = Config::resolve(Some(2), None, &[]).unwrap();
     let stuck = validate::block_rounding(&thesis, 0.05).unwrap();
     assert!(
-        stuck.stable && (stuck.caliper_ratio_start - 2f64.sqrt()).abs() < 0.02,
+        stuck.stable() && (stuck.caliper_ratio_start - 2f64.sqrt()).abs() < 0.02,
         "{stuck:?}"
     );
     assert!((stuck.caliper_ratio_mean - 1.278).abs() < 0.01, "{stuck:?}");
