@@ -38,6 +38,62 @@ pub fn batch_means(xs: &[f64], batches: usize) -> Option<(f64, f64)> {
     Some((mean, (var / batches as f64).sqrt()))
 }
 
+/// A straight line y = a + b x fitted by weighted least squares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineFit {
+    pub intercept: f64,
+    pub slope: f64,
+    /// the weighted r² = S_xy² / (S_xx S_yy)
+    pub r2: f64,
+    pub intercept_se: f64,
+    pub slope_se: f64,
+}
+
+/// The line through points whose values y carry independent errors `se`, each weighted by
+/// 1/se² (the minimum-variance linear unbiased fit; Aitken): with W = Σw, x̄ = Σwx/W,
+/// ȳ = Σwy/W, S_xx = Σw(x − x̄)², S_xy = Σw(x − x̄)(y − ȳ): b = S_xy/S_xx, a = ȳ − b x̄,
+/// se(b) = 1/√S_xx, se(a) = √(1/W + x̄²/S_xx). `None` with fewer than two points, an error
+/// that is not finite and positive, or all x equal.
+pub fn weighted_line(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
+    if x.len() < 2 || x.len() != y.len() || x.len() != se.len() {
+        return None;
+    }
+    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return None;
+    }
+    let w: Vec<f64> = se.iter().map(|s| 1.0 / (s * s)).collect();
+    let total: f64 = w.iter().sum();
+    let mean = |v: &[f64]| v.iter().zip(&w).map(|(v, w)| v * w).sum::<f64>() / total;
+    let (mx, my) = (mean(x), mean(y));
+    let sum = |f: &dyn Fn(f64, f64) -> f64| {
+        x.iter()
+            .zip(y)
+            .zip(&w)
+            .map(|((&xi, &yi), wi)| wi * f(xi - mx, yi - my))
+            .sum::<f64>()
+    };
+    let (sxx, sxy, syy) = (
+        sum(&|dx, _| dx * dx),
+        sum(&|dx, dy| dx * dy),
+        sum(&|_, dy| dy * dy),
+    );
+    if sxx <= 0.0 {
+        return None;
+    }
+    let slope = sxy / sxx;
+    Some(LineFit {
+        intercept: my - slope * mx,
+        slope,
+        r2: if syy > 0.0 {
+            sxy * sxy / (sxx * syy)
+        } else {
+            1.0
+        },
+        intercept_se: (1.0 / total + mx * mx / sxx).sqrt(),
+        slope_se: 1.0 / sxx.sqrt(),
+    })
+}
+
 /// A standard normal draw by the Box–Muller transform (for synthetic noise in tests).
 #[cfg(test)]
 pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
@@ -77,6 +133,47 @@ mod tests {
         assert!((se / truth - 1.0).abs() < 0.2, "se {se}, truth {truth}");
         let naive = (var_x / n as f64).sqrt();
         assert!(truth / naive > 4.0);
+    }
+
+    /// Two points: the line through both, each parameter's variance the formula's (x = ±1,
+    /// errors 3 and 4: both (9 + 16)/4); equal errors: the ordinary fit; a point with a 1000×
+    /// larger error hardly moves a line the others fix.
+    #[test]
+    fn the_weighted_line_follows_its_formulas() {
+        let f = weighted_line(&[-1.0, 1.0], &[1.0, 5.0], &[3.0, 4.0]).unwrap();
+        assert!(
+            (f.slope - 2.0).abs() < 1e-12 && (f.intercept - 3.0).abs() < 1e-12,
+            "{f:?}"
+        );
+        assert!((f.slope_se - 2.5).abs() < 1e-12, "{f:?}");
+        assert!((f.intercept_se - 2.5).abs() < 1e-12, "{f:?}");
+        assert!((f.r2 - 1.0).abs() < 1e-12);
+        let x = [0.0, 1.0, 2.0, 4.0];
+        let y = [1.0, 2.5, 2.9, 5.2];
+        let f = weighted_line(&x, &y, &[0.5; 4]).unwrap();
+        let (a, b, r2) = crate::measure::status::fit_line(&x, &y).unwrap();
+        assert!((f.intercept - a).abs() < 1e-12 && (f.slope - b).abs() < 1e-12);
+        assert!((f.r2 - r2).abs() < 1e-12);
+        // the ordinary fit's slope error for equal errors σ: σ/√Σ(x − x̄)²
+        let sxx: f64 = x.iter().map(|v| (v - 1.75f64).powi(2)).sum();
+        assert!((f.slope_se - 0.5 / sxx.sqrt()).abs() < 1e-12);
+        let f = weighted_line(
+            &[0.0, 1.0, 2.0, 3.0],
+            &[2.0, 5.0, 8.0, 111.0],
+            &[1.0, 1.0, 1.0, 1000.0],
+        )
+        .unwrap();
+        assert!(
+            (f.slope - 3.0).abs() < 1e-3 && (f.intercept - 2.0).abs() < 1e-3,
+            "{f:?}"
+        );
+        assert_eq!(weighted_line(&[1.0], &[1.0], &[1.0]), None);
+        assert_eq!(weighted_line(&[1.0, 2.0], &[1.0, 2.0], &[1.0, 0.0]), None);
+        assert_eq!(
+            weighted_line(&[1.0, 2.0], &[1.0, 2.0], &[1.0, f64::NAN]),
+            None
+        );
+        assert_eq!(weighted_line(&[1.0, 1.0], &[1.0, 2.0], &[1.0, 1.0]), None);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Free drops (no wall, no gravity): σ_eff from the Laplace pressure against 1/R (mechanical and EOS centre pressures) and from each drop's surface energy.
 
 use super::*;
-use crate::stats::batch_means;
+use crate::stats::{LineFit, batch_means, weighted_line};
 
 /// The centre of mass of equal-mass particles.
 pub(super) use crate::measure::motion::mean as com;
@@ -360,15 +360,14 @@ pub fn laplace(
     let ok: Vec<&FreeDrop> = drops.iter().filter(|d| d.fitted()).collect();
     let inv_r: Vec<f64> = ok.iter().map(|d| 1.0 / d.radius_m).collect();
     let factor = if dim == 3 { 2.0 } else { 1.0 };
-    let fit = |y: Vec<f64>| fit_line(&inv_r, &y).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-    let (am, bm, rm) = fit(ok.iter().map(|d| d.p_mech_pa).collect());
-    let (ae, be, re) = fit(ok.iter().map(|d| d.p_eos_pa).collect());
-    let se_m = line_se(
+    let mech = pressure_line(
         &inv_r,
+        &ok.iter().map(|d| d.p_mech_pa).collect::<Vec<_>>(),
         &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
     );
-    let se_e = line_se(
+    let eos = pressure_line(
         &inv_r,
+        &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
@@ -380,16 +379,35 @@ pub fn laplace(
     Ok(Laplace {
         sigma_energy,
         drops,
-        sigma_mech: bm / factor,
-        intercept_mech_pa: am,
-        r2_mech: rm,
-        sigma_mech_se: se_m.1 / factor,
-        intercept_mech_se_pa: se_m.0,
-        sigma_eos: be / factor,
-        intercept_eos_pa: ae,
-        r2_eos: re,
-        sigma_eos_se: se_e.1 / factor,
+        sigma_mech: mech.slope / factor,
+        intercept_mech_pa: mech.intercept,
+        r2_mech: mech.r2,
+        sigma_mech_se: mech.slope_se / factor,
+        intercept_mech_se_pa: mech.intercept_se,
+        sigma_eos: eos.slope / factor,
+        intercept_eos_pa: eos.intercept,
+        r2_eos: eos.r2,
+        sigma_eos_se: eos.slope_se / factor,
         sigma_kb: kb,
+    })
+}
+
+/// The centre pressures `p` (Pa, ± `se`) against 1/R, each drop weighted by 1/se²
+/// ([`weighted_line`]): a small drop's centre holds few particles and its mean is several times
+/// noisier than a large drop's, and an unweighted fit lets it set the slope (docs/physics.md,
+/// finding 28). Where an error is missing (NaN, zero) the unweighted fit, its errors by
+/// [`line_se`]; all NaN with fewer than two drops.
+fn pressure_line(inv_r: &[f64], p: &[f64], se: &[f64]) -> LineFit {
+    weighted_line(inv_r, p, se).unwrap_or_else(|| {
+        let (intercept, slope, r2) = fit_line(inv_r, p).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+        let (intercept_se, slope_se) = line_se(inv_r, se);
+        LineFit {
+            intercept,
+            slope,
+            r2,
+            intercept_se,
+            slope_se,
+        }
     })
 }
 
@@ -447,7 +465,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "{} of {} drops fitted (the stable ones), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
+            "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
             lap.drops.iter().filter(|d| d.fitted()).count(),
             lap.drops.len(),
             lap.r2_mech,
