@@ -75,7 +75,6 @@ fn block_config(base: &Config, t_end: f64) -> Config {
     c.scene.start = crate::config::StartShape::Block;
     c.run.t_end = t_end;
     c.run.t_gravity = 0.0;
-    c.measure.angles_in_timeseries = false;
     c
 }
 
