@@ -39,7 +39,8 @@ pub struct ValidateArgs {
     laplace: bool,
     /// how long the free drops of the Laplace rows run after their agitated start (s) [default:
     /// the plan's 0.03, with --quick 0.01]; a longer run samples their centre pressures longer
-    /// at the same spacing, so the fit's errors shrink as 1/√t
+    /// at the same spacing, which shrinks the fit's errors only while the samples' batches
+    /// stay independent (2D: up to about 0.15 s; docs/physics.md, finding 28)
     #[arg(long, value_name = "S", conflicts_with = "rayleigh")]
     laplace_t: Option<f64>,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
