@@ -43,6 +43,11 @@ pub struct ValidateArgs {
     /// stay independent (2D: up to about 0.15 s; docs/physics.md, finding 28)
     #[arg(long, value_name = "S", conflicts_with = "rayleigh")]
     laplace_t: Option<f64>,
+    /// the free drops' masses (mg, comma-separated, at least two) as run, instead of the plan's
+    /// 5, 10, 20, 40 mg scaled to the support (2D at h = 3Δx: 11.25 to 90 mg): larger drops
+    /// show whether the centre pressure's offset stays as R grows
+    #[arg(long, value_name = "MASSES", conflicts_with = "rayleigh")]
+    laplace_masses: Option<String>,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
     /// mode's frequency does not depend on them
     #[arg(long, value_name = "KICKS", requires = "rayleigh", default_value = "1")]
@@ -102,6 +107,17 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
             ));
         }
         plan.laplace_t = t;
+    }
+    if let Some(m) = &a.laplace_masses {
+        match super::parse_masses(m, "--laplace-masses") {
+            Ok(m) if m.len() >= 2 => plan.laplace_masses_as_run = Some(m),
+            Ok(_) => {
+                return input_error(
+                    "--laplace-masses: a line through the centre pressures needs at least two drops",
+                );
+            }
+            Err(e) => return input_error(e),
+        }
     }
     let job = if a.laplace {
         validate::validate_laplace

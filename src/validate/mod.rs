@@ -79,7 +79,13 @@ use crate::results::nan;
 /// How much to run.
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// the free drops' masses (mg) at the thesis's support, scaled to a wider one by
+    /// [`laplace_masses`]
     pub laplace_masses: Vec<f64>,
+    /// the free drops' masses (mg) as run, instead of the scaled `laplace_masses`
+    /// (`validate --laplace-masses`): larger drops tell a bias of the centre pressure that
+    /// stays at large R from one that falls as 1/R
+    pub laplace_masses_as_run: Option<Vec<f64>>,
     /// the free drops' time (s) after an agitated start; their pressures are the mean over
     /// its second half
     pub laplace_t: f64,
@@ -107,6 +113,7 @@ impl Plan {
         if quick {
             Plan {
                 laplace_masses: vec![5.0, 10.0, 20.0],
+                laplace_masses_as_run: None,
                 laplace_t: 0.01,
                 rayleigh_mass: 10.0,
                 rayleigh_relax: 0.01,
@@ -120,6 +127,7 @@ impl Plan {
         } else {
             Plan {
                 laplace_masses: vec![5.0, 10.0, 20.0, 40.0],
+                laplace_masses_as_run: None,
                 laplace_t: 0.03,
                 rayleigh_mass: 10.0,
                 rayleigh_relax: 0.02,
@@ -257,9 +265,13 @@ fn plan_laplace(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<Laplace, String> {
+    let masses = match &plan.laplace_masses_as_run {
+        Some(m) => m.clone(),
+        None => laplace_masses(base, &plan.laplace_masses),
+    };
     laplace(
         base,
-        &laplace_masses(base, &plan.laplace_masses),
+        &masses,
         base.sph.nu_start_until_s + plan.laplace_t,
         answers,
     )

@@ -331,6 +331,32 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         assert_eq!(code, 2, "{bad}: {err}");
         assert!(err.contains("--laplace-t"), "{bad}: {err}");
     }
+    // free drops of chosen masses, as run: their rows and nothing else
+    let chosen = crate::cli::tmp("validate-laplace-masses");
+    let mut c = args.to_vec();
+    c.truncate(c.len() - 2);
+    c.extend(["--laplace", "--laplace-masses", "3,7", "--out"]);
+    c.push(chosen.to_str().unwrap());
+    let (code, lap_m, err) = crate::cli::dropcal(&c);
+    assert_eq!(code, 0, "{err}");
+    let masses: Vec<String> = lap_m
+        .split("## The free drops")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"))
+        .map(|l| l.split('|').nth(1).unwrap().trim().to_string())
+        .collect();
+    assert_eq!(masses, ["3.000", "7.000"], "{lap_m}");
+    std::fs::remove_dir_all(&chosen).ok();
+    for bad in ["5", "5,x", "5,-1", "5,5"] {
+        let flag = format!("--laplace-masses={bad}");
+        let mut b = args.to_vec();
+        b.push(&flag);
+        let (code, _, err) = crate::cli::dropcal(&b);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--laplace-masses"), "{bad}: {err}");
+    }
     // a wet-rule variant sharing the answers: its free drops, block and uniform-wall
     // equilibrium runs are the first job's (a free drop started would panic), only its
     // droplets on the wall run
