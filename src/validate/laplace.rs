@@ -63,6 +63,13 @@ pub struct FreeDrop {
     /// blew up or the strengths have no SI reading
     #[serde(default = "nan")]
     pub sigma_energy: f64,
+    /// σ from the drop's pressure tensor, ∫(P_N − P_T) dV over its surface
+    /// ([`drop_sigma_virial`]; N/m), the mean over the same samples as the pressures, and its
+    /// batch-mean standard error
+    #[serde(default = "nan")]
+    pub sigma_virial: f64,
+    #[serde(default = "nan")]
+    pub sigma_virial_se: f64,
 }
 
 impl FreeDrop {
@@ -103,6 +110,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
     let r_eq = equivalent_radius(D, n, &cfg);
     let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
     let (mut pe, mut pm, mut pk, mut de, mut pv) = (vec![], vec![], vec![], vec![], vec![]);
+    let mut sv = vec![];
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
         if sim.step().is_err() {
@@ -117,6 +125,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
             pm.push(c.mech);
             pk.push(c.kinetic);
             de.push(c.density_error);
+            sv.push(drop_sigma_virial(&sim, r_eq));
         }
     }
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
@@ -140,6 +149,8 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         centre_density_error: mean(&de),
         stable,
         sigma_energy,
+        sigma_virial: mean(&sv),
+        sigma_virial_se: se(&sv),
     })
 }
 
@@ -326,6 +337,10 @@ pub struct Laplace {
     pub sigma_kb: f64,
     /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
     pub sigma_energy: f64,
+    /// the pressure tensor's σ (N/m) of the largest drop that stayed stable
+    /// ([`drop_sigma_virial`]) and its standard error
+    pub sigma_virial: f64,
+    pub sigma_virial_se: f64,
 }
 
 /// The SI pair strength of the fluid–fluid force (N, or N/m in 2D), if the reading has one.
@@ -376,8 +391,17 @@ pub fn laplace(
         .filter(|d| d.sigma_energy.is_finite())
         .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
         .map_or(f64::NAN, |d| d.sigma_energy);
+    let (sigma_virial, sigma_virial_se) = ok
+        .iter()
+        .filter(|d| d.sigma_virial.is_finite())
+        .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
+        .map_or((f64::NAN, f64::NAN), |d| {
+            (d.sigma_virial, d.sigma_virial_se)
+        });
     Ok(Laplace {
         sigma_energy,
+        sigma_virial,
+        sigma_virial_se,
         drops,
         sigma_mech: mech.slope / factor,
         intercept_mech_pa: mech.intercept,
@@ -497,6 +521,24 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         (0.9, 1.1),
         format!(
             "the largest stable drop's excess energy over its bulk's per area; each drop, smallest first: {} N/m",
+            each.join(" / ")
+        ),
+    ));
+    let each: Vec<String> = lap
+        .drops
+        .iter()
+        .map(|d| format!("{:.4}", d.sigma_virial))
+        .collect();
+    checks.push(Check::ratio(
+        "σ_eff from the free drops' pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
+        lap.sigma_virial,
+        lap.sigma_kb,
+        "N/m",
+        (0.9, 1.1),
+        format!(
+            "the largest stable drop's, ± {:.4} N/m (batch means); the Laplace slope σ_mech is {:.2}× it; each drop, smallest first: {} N/m",
+            lap.sigma_virial_se,
+            sigma / lap.sigma_virial,
             each.join(" / ")
         ),
     ));

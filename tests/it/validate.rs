@@ -43,6 +43,20 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         );
     }
     assert_eq!(l.sigma_energy, l.drops[2].sigma_energy);
+    // the pressure tensor's route, ∫(P_N − P_T) dV / S: these drops, 0.01 s after a packed
+    // start with no thermostat (the cold glass of finding 20), carry only 0.15–0.22 of the
+    // mean field across their surface while their centre pressures' slope reads 0.84 of it
+    // (measured 0.216 / 0.153 / 0.179): a drop not yet in balance, which the row shows
+    for (d, want) in l.drops.iter().zip([0.216, 0.153, 0.179]) {
+        let got = d.sigma_virial / l.sigma_kb;
+        assert!(
+            (got - want).abs() < 0.01 && d.sigma_virial_se > 0.0,
+            "{} mg: σ_V {got} of the mean field ± {}",
+            d.mass_mg,
+            d.sigma_virial_se
+        );
+    }
+    assert_eq!(l.sigma_virial, l.drops[2].sigma_virial);
     // 200 samples of the run's second half, each mean with its standard error, and the
     // kinetic part of the mechanical pressure (the start's motion; no thermostat)
     for d in &l.drops {
@@ -63,6 +77,11 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
             .iter()
             .all(|d| d.sigma_energy.abs() < 1e-4 * l.sigma_energy),
         "without cohesion the surface holds no energy"
+    );
+    assert!(
+        b.sigma_virial.abs() < 0.02 * l.sigma_energy,
+        "without cohesion the surface carries no tension: σ_V {}",
+        b.sigma_virial
     );
     assert!(
         b.sigma_mech.abs() < 0.2 * l.sigma_mech,
@@ -266,6 +285,7 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     assert_eq!(table(&again), table(&stdout));
     for row in [
         "σ_eff from the mechanical",
+        "pressure tensor",
         "surface energy (energy route)",
         "Rayleigh",
         "equilibrium angle",
