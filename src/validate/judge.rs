@@ -113,7 +113,7 @@ pub fn document(v: &Validation, quick: bool) -> String {
 /// the kinetic part, the centre's density error, the energy route's and the pressure tensor's σ.
 pub fn free_drops_markdown(drops: &[FreeDrop]) -> String {
     let mut s = String::from(
-        "## The free drops\n\nCentre pressures: means over the particles within R/2 of the centre of mass and over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D; P_press would equal P_EOS if the discrete kernel identity held. σ_V: the pressure tensor's ∫(P_N − P_T) dV over the drop's surface, its mean over the same samples ± its standard error.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | σ_V (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "## The free drops\n\nCentre pressures: volume means (each particle weighted by m/ρ) over the particles within R/2 of the centre of mass, and means over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D of the leapfrog's staggered velocity; P_press would equal P_EOS if the discrete kernel identity held. σ_V: the pressure tensor's ∫(P_N − P_T) dV over the drop's surface, its mean over the same samples ± its standard error.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | σ_V (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for d in drops {
         s += &format!(

@@ -188,7 +188,7 @@ struct Centre {
     press: f64,
     /// P_press + P_pair + P_kin (Pa)
     mech: f64,
-    /// ρ|v − v̄|²/D, v̄ the drop's mean velocity (Pa)
+    /// ρ|v − v̄|²/D of the staggered velocity v(t − Δt/2), v̄ the drop's mean (Pa)
     kinetic: f64,
     /// ρ/ρ₀ − 1
     density_error: f64,
@@ -196,7 +196,11 @@ struct Centre {
 
 /// The kinetic pressure ρᵢ|vᵢ − v̄|²/D at each particle in `at`, v̄ the mean velocity of all:
 /// the momentum flux of the motion about the drop's, which the mechanical (Irving–Kirkwood)
-/// pressure includes beside the forces' virial.
+/// pressure includes beside the forces' virial. The drops pass the leapfrog's staggered
+/// velocity v(t − Δt/2), the one that moved the particles to where the virial is read: the
+/// leapfrog's stationary virial theorem balances ⟨Σ m v(t + Δt/2)²⟩ against −⟨Σ xᵢ·Fᵢ(t)⟩
+/// exactly, while the synchronised v(t) = v(t − Δt/2) + a(t − Δt)Δt/2 carries ¾⟨a²⟩Δt² more
+/// (3 % of the kinetic part in the thermostatted 2D cell; docs/physics.md, finding 29).
 fn kinetic_pressure<const D: usize>(vel: &[Vector<D>], rho: &[f64], at: &[usize]) -> Vec<f64> {
     let vm = com(vel);
     at.iter()
@@ -205,6 +209,19 @@ fn kinetic_pressure<const D: usize>(vel: &[Vector<D>], rho: &[f64], at: &[usize]
             rho[i] * v2 / D as f64
         })
         .collect()
+}
+
+/// The volume mean Σ Vᵢ xᵢ / Σ Vᵢ (Vᵢ = m/ρᵢ) of per-particle pressures `x` at the particles
+/// `at` (x[k] belongs to at[k]): the region's total virial over its volume. The plain mean
+/// over particles, (1/n) Σ xᵢ with xᵢ = (ρᵢ/m)·(virial of i), adds the covariance of ρᵢ with
+/// the virial, which the agitation's density and pressure fluctuations make positive.
+fn volume_mean(x: &[f64], rho: &[f64], at: &[usize]) -> f64 {
+    let (mut sum, mut volume) = (0.0, 0.0);
+    for (v, &i) in x.iter().zip(at) {
+        sum += v / rho[i];
+        volume += 1.0 / rho[i];
+    }
+    sum / volume
 }
 
 fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
@@ -239,9 +256,10 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
         &inner,
     );
     let n = inner.len() as f64;
-    let eos = inner.iter().map(|&i| f.p[i]).sum::<f64>() / n;
-    let press = pv.iter().sum::<f64>() / n;
-    let kinetic = kinetic_pressure(&f.vel, &f.rho, &inner).iter().sum::<f64>() / n;
+    let eos_i: Vec<f64> = inner.iter().map(|&i| f.p[i]).collect();
+    let kin_i = kinetic_pressure(&f.vel_half, &f.rho, &inner);
+    let mean = |x: &[f64]| volume_mean(x, &f.rho, &inner);
+    let (eos, press, pair, kinetic) = (mean(&eos_i), mean(&pv), mean(&pp), mean(&kin_i));
     let density_error = inner
         .iter()
         .map(|&i| f.rho[i] / sim.params.eos.rho0 - 1.0)
@@ -250,7 +268,7 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
     Centre {
         eos,
         press,
-        mech: press + pp.iter().sum::<f64>() / n + kinetic,
+        mech: press + pair + kinetic,
         kinetic,
         density_error,
     }
@@ -608,6 +626,26 @@ mod tests {
         let vel = vec![[1.5, 0.0, 0.0], [-0.5, 0.0, 0.0]];
         let p = kinetic_pressure::<3>(&vel, &[1000.0, 1000.0], &[0, 1]);
         assert!(p.iter().all(|p| (p - 1000.0 / 3.0).abs() < 1e-9), "{p:?}");
+    }
+
+    /// The volume mean weights each particle by m/ρ: equal densities give the plain mean; a
+    /// denser particle (a smaller volume) counts less. Two particles of ρ 1000 and 1010 kg/m³
+    /// whose pressures are (ρ/m)·X with one virial X read X/V̄ exactly, where the plain mean of
+    /// the pressures reads more (the covariance of ρ with the pressure).
+    #[test]
+    fn the_volume_mean_is_the_regions_virial_over_its_volume() {
+        assert!((volume_mean(&[1.0, 3.0], &[1000.0, 1000.0], &[0, 1]) - 2.0).abs() < 1e-15);
+        let rho = [7.0, 1000.0, 1010.0];
+        let got = volume_mean(&[1.0, 2.0], &rho, &[1, 2]);
+        let want = (1.0 / 1000.0 + 2.0 / 1010.0) / (1.0 / 1000.0 + 1.0 / 1010.0);
+        assert!((got - want).abs() < 1e-15, "{got} {want}");
+        assert!(got < 1.5);
+        // one virial X = 1 at both particles: pressures ρ·X; the volume mean is 2/(1/1000 +
+        // 1/1010), the harmonic mean of the densities, below their plain mean
+        let (a, b) = (1000.0, 1010.0);
+        let got = volume_mean(&[a, b], &rho, &[1, 2]);
+        assert!((got - 2.0 / (1.0 / a + 1.0 / b)).abs() < 1e-9, "{got}");
+        assert!(got < 0.5 * (a + b));
     }
 
     /// The line's standard errors: two points at x = ±1 with errors 3 and 4 give 5/2 for both

@@ -17,8 +17,10 @@
 //!   (Irving–Kirkwood) pressure P_press + P_pair + P_kin: the virials (n/2d) Σⱼ rᵢⱼ·Fᵢⱼ of the
 //!   pressure force ([`pressure_virial_pressure`], P where the discrete kernel identity holds)
 //!   and of the pair force ([`pair_virial_pressure`]), and the agitation's momentum flux
-//!   ρ(v − v̄)²/d: only the mechanical pressure is zero outside the drop, so its intercept should
-//!   vanish. Each drop's pressures are means over a time series with batch-mean standard
+//!   ρ(v − v̄)²/d of the staggered velocity v(t − Δt/2): only the mechanical pressure is zero
+//!   outside the drop, so its intercept should vanish. The centre's pressures are volume means
+//!   (the region's virial over its volume Σ m/ρᵢ): a plain mean over particles adds the
+//!   covariance of density and pressure, about 15 Pa in the agitated 2D drops (finding 29). Each drop's pressures are means over a time series with batch-mean standard
 //!   errors, propagated to the fit's slope and intercept ([`line_se`]).
 //! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
 //!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the

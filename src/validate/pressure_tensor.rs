@@ -77,7 +77,8 @@ pub fn drop_surface(dim: usize, r: f64) -> f64 {
 
 /// σ (N/m) of a free drop of equivalent radius `r_eq` from its pressure tensor: the pressure
 /// force of the SPH momentum equation (thesis eq. 3.22) and the fluid–fluid pair force
-/// (gᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r)/r − m k f(r/h)/r), and the agitation's momentum flux.
+/// (gᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r)/r − m k f(r/h)/r), and the agitation's momentum flux
+/// by the staggered velocity v(t − Δt/2), as the centre's kinetic pressure.
 /// The thermostat's and the viscosity's pair forces are left out: their virials average to
 /// zero in a steady drop (each is the time derivative of a function of r).
 pub fn drop_sigma_virial<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> f64 {
@@ -98,10 +99,10 @@ pub fn drop_sigma_virial<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> f64 
     let integral = anisotropy_integral(
         &grid,
         &f.pos,
-        &f.vel,
+        &f.vel_half,
         m,
         &com(&f.pos),
-        &com(&f.vel),
+        &com(&f.vel_half),
         h,
         pair,
     );
