@@ -404,15 +404,14 @@ pub fn laplace(
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
-    let sigma_energy = ok
-        .iter()
-        .filter(|d| d.sigma_energy.is_finite())
-        .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
-        .map_or(f64::NAN, |d| d.sigma_energy);
-    let (sigma_virial, sigma_virial_se) = ok
-        .iter()
-        .filter(|d| d.sigma_virial.is_finite())
-        .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
+    let largest = |value: fn(&FreeDrop) -> f64| {
+        ok.iter()
+            .filter(|d| value(d).is_finite())
+            .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
+            .copied()
+    };
+    let sigma_energy = largest(|d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
+    let (sigma_virial, sigma_virial_se) = largest(|d| d.sigma_virial)
         .map_or((f64::NAN, f64::NAN), |d| {
             (d.sigma_virial, d.sigma_virial_se)
         });
@@ -477,6 +476,16 @@ pub fn line_se(x: &[f64], se: &[f64]) -> (f64, f64) {
     )
 }
 
+/// A value of every free drop, smallest first, for a row's note: "0.0716 / 0.0722 / …".
+fn each_drop(lap: &Laplace, value: fn(&FreeDrop) -> f64) -> String {
+    let each: Vec<String> = lap
+        .drops
+        .iter()
+        .map(|d| format!("{:.4}", value(d)))
+        .collect();
+    each.join(" / ")
+}
+
 /// The kinetic pressure's range over the drops, for the mechanical row's note ("" when no
 /// drop has one: a record of an older build).
 fn kinetic_note(lap: &Laplace) -> String {
@@ -526,11 +535,6 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             lap.r2_eos, lap.sigma_eos_se, lap.intercept_eos_pa
         ),
     ));
-    let each: Vec<String> = lap
-        .drops
-        .iter()
-        .map(|d| format!("{:.4}", d.sigma_energy))
-        .collect();
     checks.push(Check::ratio(
         "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
         lap.sigma_energy,
@@ -539,14 +543,9 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         (0.9, 1.1),
         format!(
             "the largest stable drop's excess energy over its bulk's per area; each drop, smallest first: {} N/m",
-            each.join(" / ")
+            each_drop(lap, |d| d.sigma_energy)
         ),
     ));
-    let each: Vec<String> = lap
-        .drops
-        .iter()
-        .map(|d| format!("{:.4}", d.sigma_virial))
-        .collect();
     checks.push(Check::ratio(
         "σ_eff from the free drops' pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
         lap.sigma_virial,
@@ -557,7 +556,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "the largest stable drop's, ± {:.4} N/m (batch means); the Laplace slope σ_mech is {:.2}× it; each drop, smallest first: {} N/m",
             lap.sigma_virial_se,
             sigma / lap.sigma_virial,
-            each.join(" / ")
+            each_drop(lap, |d| d.sigma_virial)
         ),
     ));
     let smallest_jump = lap

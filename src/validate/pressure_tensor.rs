@@ -167,30 +167,22 @@ mod tests {
             |_, _, _| g,
         );
         assert!((a - g * 0.25e-6).abs() < 1e-18, "{a}");
-        let radial = vec![[2.0, 0.0], [0.0, 0.0]];
-        let a = anisotropy_integral(
-            &grid,
-            &pos,
-            &radial,
-            0.5,
-            &[0.0; 2],
-            &[0.0; 2],
-            1e-3,
-            |_, _, _| 0.0,
-        );
-        assert!((a - 2.0).abs() < 1e-12, "{a}");
-        let tangential = vec![[0.0, 2.0], [0.0, 0.0]];
-        let a = anisotropy_integral(
-            &grid,
-            &pos,
-            &tangential,
-            0.5,
-            &[0.0; 2],
-            &[0.0; 2],
-            1e-3,
-            |_, _, _| 0.0,
-        );
-        assert!((a + 2.0).abs() < 1e-12, "{a}");
+        let kinetic = |vel: &[[f64; 2]]| {
+            anisotropy_integral(
+                &grid,
+                &pos,
+                vel,
+                0.5,
+                &[0.0; 2],
+                &[0.0; 2],
+                1e-3,
+                |_, _, _| 0.0,
+            )
+        };
+        let a = kinetic(&[[2.0, 0.0], [0.0, 0.0]]);
+        assert!((a - 2.0).abs() < 1e-12, "radial: {a}");
+        let a = kinetic(&[[0.0, 2.0], [0.0, 0.0]]);
+        assert!((a + 2.0).abs() < 1e-12, "tangential: {a}");
     }
 
     /// In 3D the tangential part is the mean of the two tangential directions: a velocity

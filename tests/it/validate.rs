@@ -250,6 +250,17 @@ fn the_boundary_force_holds_the_first_layer_off_the_wall() {
     assert!(got[1] > got[0] + 0.02 && got[3] > got[2] + 0.04, "{got:?}");
 }
 
+/// The cells of column `k` (1 = the mass) of the free drops' table in a validation's Markdown.
+fn free_drop_column(md: &str, k: usize) -> Vec<String> {
+    md.split("## The free drops")
+        .nth(1)
+        .expect("the free drops' table")
+        .lines()
+        .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"))
+        .map(|l| l.split('|').nth(k).unwrap().trim().to_string())
+        .collect()
+}
+
 #[test]
 fn validate_writes_its_table_and_rejects_bad_input() {
     let out = crate::cli::tmp("validate");
@@ -313,70 +324,47 @@ fn validate_writes_its_table_and_rejects_bad_input() {
         "{lap}"
     );
     let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
-    let drops = md
-        .split("## The free drops")
-        .nth(1)
-        .expect("the free drops' table");
-    let rows = drops
-        .lines()
-        .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"));
-    assert_eq!(rows.count(), 3, "{md}");
+    assert_eq!(free_drop_column(&md, 1).len(), 3, "{md}");
     // longer free drops: 0.036 s instead of the quick plan's 0.01 s run afresh and sample at
     // the full plan's spacing (0.03 s / 400), 480 over the run of which the second half's 241
     // (both its ends) are kept
-    let longer = crate::cli::tmp("validate-laplace-t");
-    let mut l = args.to_vec();
-    l.truncate(l.len() - 2);
-    l.extend(["--laplace", "--laplace-t", "0.036", "--out"]);
-    l.push(longer.to_str().unwrap());
-    let (code, lap_t, err) = crate::cli::dropcal(&l);
-    assert_eq!(code, 0, "{err}");
+    // the Laplace rows alone with `extra` options, into a folder of their own
+    let laplace_with = |name: &str, extra: &[&str]| -> String {
+        let dir = crate::cli::tmp(name);
+        let mut l = args.to_vec();
+        l.truncate(l.len() - 2);
+        l.push("--laplace");
+        l.extend(extra);
+        l.extend(["--out", dir.to_str().unwrap()]);
+        let (code, stdout, err) = crate::cli::dropcal(&l);
+        assert_eq!(code, 0, "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+        stdout
+    };
+    let lap_t = laplace_with("validate-laplace-t", &["--laplace-t", "0.036"]);
     let kept = |md: &str| -> Vec<u64> {
-        md.split("## The free drops")
-            .nth(1)
-            .unwrap()
-            .lines()
-            .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"))
-            .map(|l| l.split('|').nth(4).unwrap().trim().parse().unwrap())
+        free_drop_column(md, 4)
+            .iter()
+            .map(|c| c.parse().unwrap())
             .collect()
     };
     assert_eq!(kept(&md), vec![200; 3], "{md}");
     assert_eq!(kept(&lap_t), vec![241; 3], "{lap_t}");
-    std::fs::remove_dir_all(&longer).ok();
-    for bad in ["0", "-1", "nan", "11"] {
-        let flag = format!("--laplace-t={bad}");
-        let mut b = args.to_vec();
-        b.push(&flag);
-        let (code, _, err) = crate::cli::dropcal(&b);
-        assert_eq!(code, 2, "{bad}: {err}");
-        assert!(err.contains("--laplace-t"), "{bad}: {err}");
-    }
+    let rejects = |option: &str, bad: &[&str]| {
+        for bad in bad {
+            let flag = format!("{option}={bad}");
+            let mut b = args.to_vec();
+            b.push(&flag);
+            let (code, _, err) = crate::cli::dropcal(&b);
+            assert_eq!(code, 2, "{bad}: {err}");
+            assert!(err.contains(option), "{bad}: {err}");
+        }
+    };
+    rejects("--laplace-t", &["0", "-1", "nan", "11"]);
     // free drops of chosen masses, as run: their rows and nothing else
-    let chosen = crate::cli::tmp("validate-laplace-masses");
-    let mut c = args.to_vec();
-    c.truncate(c.len() - 2);
-    c.extend(["--laplace", "--laplace-masses", "3,7", "--out"]);
-    c.push(chosen.to_str().unwrap());
-    let (code, lap_m, err) = crate::cli::dropcal(&c);
-    assert_eq!(code, 0, "{err}");
-    let masses: Vec<String> = lap_m
-        .split("## The free drops")
-        .nth(1)
-        .unwrap()
-        .lines()
-        .filter(|l| l.ends_with("| yes |") || l.ends_with("| no |"))
-        .map(|l| l.split('|').nth(1).unwrap().trim().to_string())
-        .collect();
-    assert_eq!(masses, ["3.000", "7.000"], "{lap_m}");
-    std::fs::remove_dir_all(&chosen).ok();
-    for bad in ["5", "5,x", "5,-1", "5,5"] {
-        let flag = format!("--laplace-masses={bad}");
-        let mut b = args.to_vec();
-        b.push(&flag);
-        let (code, _, err) = crate::cli::dropcal(&b);
-        assert_eq!(code, 2, "{bad}: {err}");
-        assert!(err.contains("--laplace-masses"), "{bad}: {err}");
-    }
+    let lap_m = laplace_with("validate-laplace-masses", &["--laplace-masses", "3,7"]);
+    assert_eq!(free_drop_column(&lap_m, 1), ["3.000", "7.000"], "{lap_m}");
+    rejects("--laplace-masses", &["5", "5,x", "5,-1", "5,5"]);
     // a wet-rule variant sharing the answers: its free drops, block and uniform-wall
     // equilibrium runs are the first job's (a free drop started would panic), only its
     // droplets on the wall run
