@@ -20,8 +20,11 @@
 //!   ρ(v − v̄)²/d of the staggered velocity v(t − Δt/2): only the mechanical pressure is zero
 //!   outside the drop, so its intercept should vanish. The centre's pressures are volume means
 //!   (the region's virial over its volume Σ m/ρᵢ): a plain mean over particles adds the
-//!   covariance of density and pressure, about 15 Pa in the agitated 2D drops (finding 29). Each drop's pressures are means over a time series with batch-mean standard
-//!   errors, propagated to the fit's slope and intercept ([`line_se`]).
+//!   covariance of density and pressure, about 15 Pa in the agitated 2D drops (finding 29).
+//!   Each drop's pressures are means over a time series with batch-mean standard errors,
+//!   propagated to the fit's slope and intercept ([`line_se`]).
+//! - **Pressure tensor** ([`drop_sigma_virial`]): the same drops' ∫(P_N − P_T) dV over their
+//!   perimeter (area in 3D), the tension read at the surface: a second mechanical estimate.
 //! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
 //!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the
 //!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface
