@@ -119,13 +119,14 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         }
         if sim.time() >= next {
             next += every;
-            let c = centre_pressures(&sim, r_eq);
+            let grid = CellGrid::build(&sim.fluid.pos, sim.params.kernel.h());
+            let c = centre_pressures(&sim, &grid, r_eq);
             pe.push(c.eos);
             pv.push(c.press);
             pm.push(c.mech);
             pk.push(c.kinetic);
             de.push(c.density_error);
-            sv.push(drop_sigma_virial(&sim, r_eq));
+            sv.push(drop_sigma_virial(&sim, &grid, r_eq));
         }
     }
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
@@ -224,7 +225,9 @@ fn volume_mean(x: &[f64], rho: &[f64], at: &[usize]) -> f64 {
     sum / volume
 }
 
-fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
+/// The centre's pressures of `sim`, `grid` a cell grid over its fluid (one per sample serves
+/// these and [`drop_sigma_virial`]).
+fn centre_pressures<const D: usize>(sim: &Simulation<D>, grid: &CellGrid<D>, r_eq: f64) -> Centre {
     let f = &sim.fluid;
     let inner = interior(&f.pos, r_eq);
     if inner.is_empty() {
@@ -236,9 +239,8 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
             density_error: f64::NAN,
         };
     }
-    let grid = CellGrid::build(&f.pos, sim.params.kernel.h());
     let pp = pair_virial_pressure(
-        &grid,
+        grid,
         &f.pos,
         &f.rho,
         sim.params.k_ff,
@@ -247,7 +249,7 @@ fn centre_pressures<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> Centre {
         &inner,
     );
     let pv = pressure_virial_pressure(
-        &grid,
+        grid,
         &f.pos,
         &f.rho,
         &f.p,

@@ -12,13 +12,14 @@
 //! surface where the Laplace fit reads the centre, and from one drop.
 
 use super::*;
+use crate::sph::momentum::pair_scalar;
+use crate::sph::vector::{dot, norm2, sub};
 
 /// Normal minus tangential part of the tensor a ⊗ a along the unit vector `e`:
 /// (a·e)² − (|a|² − (a·e)²)/(D − 1).
 fn anisotropy<const D: usize>(a: &Vector<D>, e: &Vector<D>) -> f64 {
-    let along: f64 = (0..D).map(|d| a[d] * e[d]).sum();
-    let all: f64 = (0..D).map(|d| a[d] * a[d]).sum();
-    along * along - (all - along * along) / (D - 1) as f64
+    let along = dot(a, e);
+    along * along - (norm2(a) - along * along) / (D - 1) as f64
 }
 
 /// ∫ (P_N − P_T) dV about `centre` (Pa·m³ in 3D, Pa·m² per unit depth in 2D) of particles at
@@ -38,28 +39,17 @@ pub fn anisotropy_integral<const D: usize>(
 ) -> f64 {
     let mut total = 0.0;
     for i in 0..pos.len() {
-        let mut e = [0.0; D];
-        for d in 0..D {
-            e[d] = pos[i][d] - centre[d];
-        }
-        let len = e.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut e = sub(&pos[i], centre);
+        let len = norm2(&e).sqrt();
         if len < 1e-12 * h {
             continue;
         }
         e.iter_mut().for_each(|x| *x /= len);
-        let mut u = [0.0; D];
-        for d in 0..D {
-            u[d] = vel[i][d] - v_mean[d];
-        }
-        total += m * anisotropy(&u, &e);
+        total += m * anisotropy(&sub(&vel[i], v_mean), &e);
         grid.for_each_within(&pos[i], h, |j, r| {
             let j = j as usize;
             if j != i && r > 0.0 {
-                let mut rij = [0.0; D];
-                for d in 0..D {
-                    rij[d] = pos[i][d] - pos[j][d];
-                }
-                total += 0.5 * pair(i, j, r) * anisotropy(&rij, &e);
+                total += 0.5 * pair(i, j, r) * anisotropy(&sub(&pos[i], &pos[j]), &e);
             }
         });
     }
@@ -77,27 +67,27 @@ pub fn drop_surface(dim: usize, r: f64) -> f64 {
 
 /// σ (N/m) of a free drop of equivalent radius `r_eq` from its pressure tensor: the pressure
 /// force of the SPH momentum equation (thesis eq. 3.22) and the fluid–fluid pair force
-/// (gᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r)/r − m k f(r/h)/r), and the agitation's momentum flux
-/// by the staggered velocity v(t − Δt/2), as the centre's kinetic pressure.
-/// The thermostat's and the viscosity's pair forces are left out: their virials average to
-/// zero in a steady drop (each is the time derivative of a function of r).
-pub fn drop_sigma_virial<const D: usize>(sim: &Simulation<D>, r_eq: f64) -> f64 {
+/// (the solver's own pair scalar [`pair_scalar`] times m: gᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r)/r
+/// − m k f(r/h)/r), and the agitation's momentum flux by the staggered velocity v(t − Δt/2),
+/// as the centre's kinetic pressure. The thermostat's and the viscosity's pair forces are left
+/// out: their virials average to zero in a steady drop (each is the time derivative of a
+/// function of r). `grid` is a cell grid over the fluid with cells of at least the support.
+pub fn drop_sigma_virial<const D: usize>(
+    sim: &Simulation<D>,
+    grid: &CellGrid<D>,
+    r_eq: f64,
+) -> f64 {
     let f = &sim.fluid;
     let prm = &sim.params;
     let h = prm.kernel.h();
     let m = prm.m_fluid;
-    let grid = CellGrid::build(&f.pos, h);
     let pair = |i: usize, j: usize, r: f64| {
-        let press = -m
-            * m
-            * (f.p[i] / (f.rho[i] * f.rho[i]) + f.p[j] / (f.rho[j] * f.rho[j]))
-            * prm.kernel.dw_dr(r)
-            / r;
-        let cohesion = -m * prm.k_ff * prm.ff_profile.f(r / h) / r;
-        press + cohesion
+        let coef = f.p[i] / (f.rho[i] * f.rho[i]) + f.p[j] / (f.rho[j] * f.rho[j]);
+        let cohesion = prm.k_ff * prm.ff_profile.f(r / h);
+        m * pair_scalar(m, coef, prm.kernel.dw_dr(r), 1.0, cohesion, r)
     };
     let integral = anisotropy_integral(
-        &grid,
+        grid,
         &f.pos,
         &f.vel_half,
         m,
