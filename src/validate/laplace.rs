@@ -64,12 +64,19 @@ pub struct FreeDrop {
     #[serde(default = "nan")]
     pub sigma_energy: f64,
     /// σ from the drop's pressure tensor, ∫(P_N − P_T) dV over its surface
-    /// ([`drop_sigma_virial`]; N/m), the mean over the same samples as the pressures, and its
+    /// ([`drop_pressure_tensor`]; N/m), the mean over the same samples as the pressures, and its
     /// batch-mean standard error
     #[serde(default = "nan")]
     pub sigma_virial: f64,
     #[serde(default = "nan")]
     pub sigma_virial_se: f64,
+    /// the normal pressure at R/2 from the same tensor's anisotropy outside R/2
+    /// ([`normal_pressure_at`]; Pa): the surface's account of the centre's pressure, to set
+    /// beside `p_mech_pa`; the mean over the same samples and its batch-mean standard error
+    #[serde(default = "nan")]
+    pub p_normal_pa: f64,
+    #[serde(default = "nan")]
+    pub p_normal_se_pa: f64,
 }
 
 impl FreeDrop {
@@ -110,7 +117,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
     let r_eq = equivalent_radius(D, n, &cfg);
     let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
     let (mut pe, mut pm, mut pk, mut de, mut pv) = (vec![], vec![], vec![], vec![], vec![]);
-    let mut sv = vec![];
+    let (mut sv, mut pn) = (vec![], vec![]);
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
         if sim.step().is_err() {
@@ -126,7 +133,9 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
             pm.push(c.mech);
             pk.push(c.kinetic);
             de.push(c.density_error);
-            sv.push(drop_sigma_virial(&sim, &grid, r_eq));
+            let t = drop_pressure_tensor(&sim, &grid, r_eq);
+            sv.push(t.sigma);
+            pn.push(t.p_normal_half);
         }
     }
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
@@ -152,6 +161,8 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         sigma_energy,
         sigma_virial: mean(&sv),
         sigma_virial_se: se(&sv),
+        p_normal_pa: mean(&pn),
+        p_normal_se_pa: se(&pn),
     })
 }
 
@@ -226,7 +237,7 @@ fn volume_mean(x: &[f64], rho: &[f64], at: &[usize]) -> f64 {
 }
 
 /// The centre's pressures of `sim`, `grid` a cell grid over its fluid (one per sample serves
-/// these and [`drop_sigma_virial`]).
+/// these and [`drop_pressure_tensor`]).
 fn centre_pressures<const D: usize>(sim: &Simulation<D>, grid: &CellGrid<D>, r_eq: f64) -> Centre {
     let f = &sim.fluid;
     let inner = interior(&f.pos, r_eq);
@@ -358,7 +369,7 @@ pub struct Laplace {
     /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
     pub sigma_energy: f64,
     /// the pressure tensor's σ (N/m) of the largest drop that stayed stable
-    /// ([`drop_sigma_virial`]) and its standard error
+    /// ([`drop_pressure_tensor`]) and its standard error
     pub sigma_virial: f64,
     pub sigma_virial_se: f64,
 }
@@ -406,14 +417,9 @@ pub fn laplace(
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
-    let largest = |value: fn(&FreeDrop) -> f64| {
-        ok.iter()
-            .filter(|d| value(d).is_finite())
-            .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
-            .copied()
-    };
-    let sigma_energy = largest(|d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
-    let (sigma_virial, sigma_virial_se) = largest(|d| d.sigma_virial)
+    let sigma_energy =
+        largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
+    let (sigma_virial, sigma_virial_se) = largest_with(&drops, |d| d.sigma_virial)
         .map_or((f64::NAN, f64::NAN), |d| {
             (d.sigma_virial, d.sigma_virial_se)
         });
@@ -433,6 +439,21 @@ pub fn laplace(
         sigma_eos_se: eos.slope_se / factor,
         sigma_kb: kb,
     })
+}
+
+/// The largest of the fitted `drops` whose `value` is a number.
+fn largest_with(drops: &[FreeDrop], value: fn(&FreeDrop) -> f64) -> Option<&FreeDrop> {
+    drops
+        .iter()
+        .filter(|d| d.fitted() && value(d).is_finite())
+        .max_by(|a, b| a.radius_m.total_cmp(&b.radius_m))
+}
+
+/// Where a drop's tension acts, as r_t/R: the radius at which an anisotropy of total
+/// ∫(P_N − P_T) dV = σ_V·S(R) holds the normal pressure P_N inside,
+/// P_N = (D − 1)σ_V R^{D−1}/r_t^D ([`normal_pressure_at`]).
+pub fn tension_radius_ratio(dim: usize, sigma_v: f64, p_normal: f64, r: f64) -> f64 {
+    ((dim - 1) as f64 * sigma_v / (r * p_normal)).powf(1.0 / dim as f64)
 }
 
 /// The centre pressures `p` (Pa, ± `se`) against 1/R, each drop weighted by 1/se²
@@ -561,6 +582,34 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             each_drop(lap, |d| d.sigma_virial)
         ),
     ));
+    if let Some(d) = largest_with(&lap.drops, |d| d.p_normal_pa) {
+        let each: Vec<String> = lap
+            .drops
+            .iter()
+            .map(|d| {
+                format!(
+                    "{:.3} at r_t/R {:.3}",
+                    d.p_normal_pa / d.p_mech_pa,
+                    tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m)
+                )
+            })
+            .collect();
+        checks.push(Check::ratio(
+            "mechanical balance: the surface's normal pressure P_N(R/2) / the centre's P_mech",
+            d.p_normal_pa,
+            d.p_mech_pa,
+            "Pa",
+            (0.9, 1.1),
+            format!(
+                "the largest stable drop's, {:.1} ± {:.1} against {:.1} ± {:.1} Pa; P_N(R/2) = (D − 1)∫(P_N − P_T)/r dr outside R/2; each drop, smallest first, with the radius r_t where its tension acts: {}",
+                d.p_normal_pa,
+                d.p_normal_se_pa,
+                d.p_mech_pa,
+                d.p_mech_se_pa,
+                each.join(" / ")
+            ),
+        ));
+    }
     let smallest_jump = lap
         .drops
         .iter()

@@ -23,8 +23,10 @@
 //!   covariance of density and pressure, about 15 Pa in the agitated 2D drops (finding 29).
 //!   Each drop's pressures are means over a time series with batch-mean standard errors,
 //!   propagated to the fit's slope and intercept ([`line_se`]).
-//! - **Pressure tensor** ([`drop_sigma_virial`]): the same drops' ∫(P_N − P_T) dV over their
-//!   perimeter (area in 3D), the tension read at the surface: a second mechanical estimate.
+//! - **Pressure tensor** ([`drop_pressure_tensor`]): the same drops' ∫(P_N − P_T) dV over their
+//!   perimeter (area in 3D), the tension read at the surface: a second mechanical estimate;
+//!   and (D − 1)∫(P_N − P_T)/r dr outside R/2, the normal pressure there that mechanical
+//!   balance asks of the centre.
 //! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
 //!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the
 //!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface

@@ -10,6 +10,12 @@
 //! tangential (|a|² − (a·ê)²)/(D − 1). In a mechanically balanced drop this σ equals the slope
 //! of the Laplace line (P = (D − 1)σ/R): a second estimate of the same tension, read at the
 //! surface where the Laplace fit reads the centre, and from one drop.
+//!
+//! The same shares weighed by r^{−D} give the pressure inside: mechanical balance,
+//! dP_N/dr = −(D − 1)(P_N − P_T)/r, makes the jump across the surface (D − 1) ∫ (P_N − P_T)/r dr.
+//! If the anisotropy sits at a radius r_t inside R, this jump is (D − 1)σ_t/r_t where the
+//! surface integral over S(R) reads σ_t (r_t/R)^{D−1}: the centre's pressure then exceeds
+//! (D − 1)σ_V/R by (R/r_t)^D, so the two readings together say where the tension acts.
 
 use super::*;
 use crate::sph::momentum::pair_scalar;
@@ -22,12 +28,14 @@ fn anisotropy<const D: usize>(a: &Vector<D>, e: &Vector<D>) -> f64 {
     along * along - (norm2(a) - along * along) / (D - 1) as f64
 }
 
-/// ∫ (P_N − P_T) dV about `centre` (Pa·m³ in 3D, Pa·m² per unit depth in 2D) of particles at
-/// `pos` of mass `m` moving at `vel` about `v_mean`, whose pairs within `h` push each other
-/// with gᵢⱼ rᵢⱼ, g = `pair(i, j, r)` (negative for attraction). A particle at the centre
-/// itself has no radial direction and is left out.
+/// Each particle's share of ∫ (P_N − P_T) dV about `centre` (Pa·m³ in 3D, Pa·m² per unit
+/// depth in 2D), with its distance from the centre: (rᵢ, Aᵢ) for particles at `pos` of mass
+/// `m` moving at `vel` about `v_mean`, whose pairs within `h` push each other with gᵢⱼ rᵢⱼ,
+/// g = `pair(i, j, r)` (negative for attraction). A particle at the centre itself has no
+/// radial direction and is left out. Σ Aᵢ is the anisotropy integral; Σ Aᵢ w(rᵢ) weighs it
+/// by a function of radius ([`normal_pressure_at`]).
 #[allow(clippy::too_many_arguments)]
-pub fn anisotropy_integral<const D: usize>(
+pub fn anisotropies<const D: usize>(
     grid: &CellGrid<D>,
     pos: &[Vector<D>],
     vel: &[Vector<D>],
@@ -36,8 +44,8 @@ pub fn anisotropy_integral<const D: usize>(
     v_mean: &Vector<D>,
     h: f64,
     pair: impl Fn(usize, usize, f64) -> f64,
-) -> f64 {
-    let mut total = 0.0;
+) -> Vec<(f64, f64)> {
+    let mut shares = Vec::with_capacity(pos.len());
     for i in 0..pos.len() {
         let mut e = sub(&pos[i], centre);
         let len = norm2(&e).sqrt();
@@ -45,15 +53,16 @@ pub fn anisotropy_integral<const D: usize>(
             continue;
         }
         e.iter_mut().for_each(|x| *x /= len);
-        total += m * anisotropy(&sub(&vel[i], v_mean), &e);
+        let mut a = m * anisotropy(&sub(&vel[i], v_mean), &e);
         grid.for_each_within(&pos[i], h, |j, r| {
             let j = j as usize;
             if j != i && r > 0.0 {
-                total += 0.5 * pair(i, j, r) * anisotropy(&sub(&pos[i], &pos[j]), &e);
+                a += 0.5 * pair(i, j, r) * anisotropy(&sub(&pos[i], &pos[j]), &e);
             }
         });
+        shares.push((len, a));
     }
-    total
+    shares
 }
 
 /// The surface over which a drop of radius `r` spreads its tension: 2πR (2D), 4πR² (3D).
@@ -65,18 +74,45 @@ pub fn drop_surface(dim: usize, r: f64) -> f64 {
     }
 }
 
-/// σ (N/m) of a free drop of equivalent radius `r_eq` from its pressure tensor: the pressure
-/// force of the SPH momentum equation (thesis eq. 3.22) and the fluid–fluid pair force
+/// The normal pressure P_N(r_c) (Pa) of a spherically symmetric drop in mechanical balance,
+/// from the anisotropy outside r_c alone: the balance dP_N/dr = −(D − 1)(P_N − P_T)/r with
+/// P_N = 0 outside gives P_N(r_c) = (D − 1) ∫_{r_c}^∞ (P_N − P_T)/r dr
+/// = (D − 1)/S_D ∫_{r>r_c} (P_N − P_T) r^{−D} dV, S_D = 2π (2D) or 4π (3D), the sum over
+/// the particles' shares `shares` ([`anisotropies`]). Read at r_c = R/2 it is the pressure
+/// the centre's region should hold: the surface's own account of the Laplace jump, to set
+/// beside the centre's virial.
+pub fn normal_pressure_at<const D: usize>(shares: &[(f64, f64)], r_c: f64) -> f64 {
+    let weighed: f64 = shares
+        .iter()
+        .filter(|s| s.0 > r_c)
+        .map(|&(r, a)| a / r.powi(D as i32))
+        .sum();
+    (D - 1) as f64 * weighed / drop_surface(D, 1.0)
+}
+
+/// A free drop's two readings of its pressure tensor: σ (N/m) over its surface and the
+/// normal pressure at half its radius (Pa) ([`drop_pressure_tensor`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TensorReading {
+    /// ∫ (P_N − P_T) dV / S, S the surface of the equivalent radius
+    pub sigma: f64,
+    /// P_N(R/2) from the anisotropy outside R/2 ([`normal_pressure_at`])
+    pub p_normal_half: f64,
+}
+
+/// The pressure tensor of a free drop of equivalent radius `r_eq`, read as σ (the integral
+/// over the surface 2πR or 4πR²) and as the normal pressure at R/2: the pressure force of the
+/// SPH momentum equation (thesis eq. 3.22) and the fluid–fluid pair force
 /// (the solver's own pair scalar [`pair_scalar`] times m: gᵢⱼ = −m² (Pᵢ/ρᵢ² + Pⱼ/ρⱼ²) W′(r)/r
 /// − m k f(r/h)/r), and the agitation's momentum flux by the staggered velocity v(t − Δt/2),
 /// as the centre's kinetic pressure. The thermostat's and the viscosity's pair forces are left
 /// out: their virials average to zero in a steady drop (each is the time derivative of a
 /// function of r). `grid` is a cell grid over the fluid with cells of at least the support.
-pub fn drop_sigma_virial<const D: usize>(
+pub fn drop_pressure_tensor<const D: usize>(
     sim: &Simulation<D>,
     grid: &CellGrid<D>,
     r_eq: f64,
-) -> f64 {
+) -> TensorReading {
     let f = &sim.fluid;
     let prm = &sim.params;
     let h = prm.kernel.h();
@@ -86,7 +122,7 @@ pub fn drop_sigma_virial<const D: usize>(
         let cohesion = prm.k_ff * prm.ff_profile.f(r / h);
         m * pair_scalar(m, coef, prm.kernel.dw_dr(r), 1.0, cohesion, r)
     };
-    let integral = anisotropy_integral(
+    let shares = anisotropies(
         grid,
         &f.pos,
         &f.vel_half,
@@ -96,12 +132,20 @@ pub fn drop_sigma_virial<const D: usize>(
         h,
         pair,
     );
-    integral / drop_surface(D, r_eq)
+    let integral: f64 = shares.iter().map(|s| s.1).sum();
+    TensorReading {
+        sigma: integral / drop_surface(D, r_eq),
+        p_normal_half: normal_pressure_at::<D>(&shares, 0.5 * r_eq),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn total(shares: &[(f64, f64)]) -> f64 {
+        shares.iter().map(|s| s.1).sum()
+    }
 
     /// A ring of N particles, each bonded to its two neighbours by a bond of tension T (force
     /// magnitude, attractive), is a line of tension T: the integral over S = 2πR gives
@@ -121,7 +165,7 @@ mod tests {
         let h = 1.5 * chord;
         let grid = CellGrid::build(&pos, h);
         let vel = vec![[0.0; 2]; n];
-        let integral = anisotropy_integral(
+        let shares = anisotropies(
             &grid,
             &pos,
             &vel,
@@ -131,7 +175,7 @@ mod tests {
             h,
             |_, _, r| -tension / r,
         );
-        let sigma = integral / drop_surface(2, radius);
+        let sigma = total(&shares) / drop_surface(2, radius);
         let nf = n as f64;
         let expected = tension * nf / std::f64::consts::PI
             * (std::f64::consts::PI / nf).sin()
@@ -141,12 +185,19 @@ mod tests {
             "{sigma} {expected}"
         );
         assert!((sigma - tension).abs() < 1e-4 * tension, "{sigma}");
+        // the ring's Laplace jump T/R inside it, nothing outside
+        let inside = normal_pressure_at::<2>(&shares, 0.5 * radius);
+        assert!(
+            (inside - expected / radius).abs() < 1e-12 * tension / radius,
+            "{inside}"
+        );
+        assert_eq!(normal_pressure_at::<2>(&shares, 1.01 * radius), 0.0);
         // a radial pair, and the kinetic part of radial and tangential motion
         let pos = vec![[1e-3, 0.0], [1.5e-3, 0.0]];
         let grid = CellGrid::build(&pos, 1e-3);
         let still = vec![[0.0; 2]; 2];
         let g = 3.0;
-        let a = anisotropy_integral(
+        let a = total(&anisotropies(
             &grid,
             &pos,
             &still,
@@ -155,10 +206,10 @@ mod tests {
             &[0.0; 2],
             1e-3,
             |_, _, _| g,
-        );
+        ));
         assert!((a - g * 0.25e-6).abs() < 1e-18, "{a}");
         let kinetic = |vel: &[[f64; 2]]| {
-            anisotropy_integral(
+            total(&anisotropies(
                 &grid,
                 &pos,
                 vel,
@@ -167,7 +218,7 @@ mod tests {
                 &[0.0; 2],
                 1e-3,
                 |_, _, _| 0.0,
-            )
+            ))
         };
         let a = kinetic(&[[2.0, 0.0], [0.0, 0.0]]);
         assert!((a - 2.0).abs() < 1e-12, "radial: {a}");
@@ -188,6 +239,24 @@ mod tests {
             .map(|a| anisotropy(a, &e))
             .sum();
         assert!(iso.abs() < 1e-15, "{iso}");
+    }
+
+    /// A shell of tension σ at radius R in 3D (its anisotropy σ·4πR² at R) holds 2σ/R inside,
+    /// the 3D Laplace jump, whatever the radius r_c < R it is read at; an isotropic bulk
+    /// (shares summing to zero at each radius) adds nothing.
+    #[test]
+    fn a_shell_holds_its_laplace_jump_inside() {
+        let (sigma, r) = (0.07, 2e-3);
+        let a = sigma * drop_surface(3, r);
+        let mut shares = vec![(r, 0.25 * a), (r, 0.75 * a)];
+        shares.extend([(0.8 * r, 1e-6), (0.8 * r, -1e-6)]);
+        for r_c in [0.1 * r, 0.5 * r, 0.9 * r] {
+            let p = normal_pressure_at::<3>(&shares, r_c);
+            assert!(
+                (p - 2.0 * sigma / r).abs() < 1e-12 * sigma / r,
+                "{r_c}: {p}"
+            );
+        }
     }
 
     #[test]

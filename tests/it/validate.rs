@@ -57,6 +57,23 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         );
     }
     assert_eq!(l.sigma_virial, l.drops[2].sigma_virial);
+    // the same tensor's account of the centre, P_N(R/2) = 2∫(P_N − P_T)/r dr outside R/2, is
+    // 1.18 / 1.82 / 1.50 of the centre's P_mech (measured): out of mechanical balance, which
+    // the balance row fails (the thermostatted 2D cell's drops read 0.89–1.01; finding 30)
+    for (d, want) in l.drops.iter().zip([1.180, 1.819, 1.496]) {
+        let got = d.p_normal_pa / d.p_mech_pa;
+        assert!(
+            (got - want).abs() < 0.02 && d.p_normal_se_pa > 0.0,
+            "{} mg: P_N(R/2) / P_mech {got}",
+            d.mass_mg
+        );
+    }
+    let balance = validate::laplace_checks(&l, 3)
+        .into_iter()
+        .find(|c| c.check.starts_with("mechanical balance"))
+        .expect("the balance row");
+    assert!((balance.ratio - 1.496).abs() < 0.02, "{balance:?}");
+    assert_eq!(balance.verdict, validate::Verdict::Warn, "{balance:?}");
     // 200 samples of the run's second half, each mean with its standard error, and the
     // kinetic part of the mechanical pressure (the start's motion; no thermostat)
     for d in &l.drops {
