@@ -644,6 +644,19 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
 mod tests {
     use super::*;
 
+    /// A tension T·S(r_t) held at r_t = 0.9R reads σ_V = T (r_t/R)^{D−1} over S(R) and holds
+    /// P_N = (D − 1)T/r_t inside: the two give r_t back.
+    #[test]
+    fn the_tension_radius_is_where_the_anisotropy_holds_the_jump() {
+        let (t, r, r_t): (f64, f64, f64) = (0.07, 2e-3, 1.8e-3);
+        for dim in [2usize, 3] {
+            let sigma_v = t * (r_t / r).powi(dim as i32 - 1);
+            let p_normal = (dim - 1) as f64 * t / r_t;
+            let got = tension_radius_ratio(dim, sigma_v, p_normal, r);
+            assert!((got - 0.9).abs() < 1e-12, "{dim}D: {got}");
+        }
+    }
+
     #[test]
     fn free_drop_pressures_are_sampled_after_an_agitated_start() {
         // no agitated start: the second half of the run, 1/400 of it apart
