@@ -1,0 +1,55 @@
+"""Laplace fits of a validation's free drops against 1/R and against 1/r_t (pure Python).
+
+Reads the free drops' table of each validation.md given and prints, per file: each drop's
+R - r_t in lattice spacings, where r_t = R ((D - 1) sigma_V / (R P_N(R/2)))^(1/D) is the radius
+at which the drop's measured anisotropy would hold its measured P_N(R/2)
+(`validate::tension_radius_ratio`); the weighted (1/se^2) line of P_mech against 1/r_t and
+against 1/R (slope / (D - 1) as a multiple of the mean-field sigma, intercept in Pa, with the
+errors of the weighted fit); and each drop's P_mech r_t / (D - 1) over the mean field.
+
+    python3 tension_radius_fit.py D SIGMA_KB DX FILE...
+    python3 tension_radius_fit.py 2 0.0720 9.88e-5 2d-seed*/validation.md
+    python3 tension_radius_fit.py 3 0.0841 1.97e-4 3d-seed1/validation.md
+"""
+import sys
+
+
+def drops(path):
+    table = open(path).read().split("## The free drops")[1]
+    out = []
+    for line in table.splitlines():
+        if line.endswith("| yes |"):
+            c = [x.strip() for x in line.split("|")[1:-1]]
+            r = float(c[2]) * 1e-3
+            pm, pm_se = [float(v) for v in c[6].split("±")]
+            pn = float(c[7].split("±")[0])
+            sv = float(c[11].split("±")[0])
+            out.append((r, pm, pm_se, pn, sv))
+    return out
+
+
+def weighted_line(x, y, se):
+    w = [1 / s**2 for s in se]
+    sw = sum(w)
+    mx = sum(a * b for a, b in zip(w, x)) / sw
+    my = sum(a * b for a, b in zip(w, y)) / sw
+    sxx = sum(a * (b - mx) ** 2 for a, b in zip(w, x))
+    slope = sum(a * (b - mx) * (c - my) for a, b, c in zip(w, x, y)) / sxx
+    return slope, my - slope * mx, (1 / sxx) ** 0.5, (1 / sw + mx * mx / sxx) ** 0.5
+
+
+dim, kb, dx = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+for path in sys.argv[4:]:
+    d = drops(path)
+    r_t = [r * ((dim - 1) * sv / (r * pn)) ** (1 / dim) for r, _, _, pn, sv in d]
+    p, se = [x[1] for x in d], [x[2] for x in d]
+    k = dim - 1
+    fits = []
+    for radii in (r_t, [x[0] for x in d]):
+        s, p0, s_se, p0_se = weighted_line([1 / r for r in radii], p, se)
+        fits.append("%.3f ± %.3f, intercept %.1f ± %.1f Pa" % (s / k / kb, s_se / k / kb, p0, p0_se))
+    print(path)
+    print("  R - r_t (dx):", " / ".join("%.2f" % ((x[0] - t) / dx) for x, t in zip(d, r_t)))
+    print("  against 1/r_t: sigma", fits[0])
+    print("  against 1/R:   sigma", fits[1])
+    print("  P_mech r_t / (D - 1) / mean field:", " / ".join("%.3f" % (x[1] * t / k / kb) for x, t in zip(d, r_t)))
