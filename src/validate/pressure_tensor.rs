@@ -7,9 +7,9 @@
 //! forces Fᵢⱼ = gᵢⱼ rᵢⱼ (rᵢⱼ = xᵢ − xⱼ) and the velocities uᵢ about the drop's mean,
 //! ∫ P dV = Σ_{i<j} gᵢⱼ rᵢⱼ ⊗ rᵢⱼ + Σᵢ m uᵢ ⊗ uᵢ. Each pair's share is split between its two
 //! particles and read along the radial direction êᵢ of each: the normal part (a·ê)², the
-//! tangential (|a|² − (a·ê)²)/(D − 1). In a mechanically balanced drop this σ equals the slope
-//! of the Laplace line (P = (D − 1)σ/R): a second estimate of the same tension, read at the
-//! surface where the Laplace fit reads the centre, and from one drop.
+//! tangential (|a|² − (a·ê)²)/(D − 1). In a mechanically balanced drop whose tension acts at R
+//! this σ equals the slope of the Laplace line (P = (D − 1)σ/R): a second estimate of the same
+//! tension, read at the surface where the Laplace fit reads the centre, and from one drop.
 //!
 //! The same shares weighed by r^{−D} give the pressure inside: mechanical balance,
 //! dP_N/dr = −(D − 1)(P_N − P_T)/r, makes the jump across the surface (D − 1) ∫ (P_N − P_T)/r dr.
@@ -32,8 +32,8 @@ fn anisotropy<const D: usize>(a: &Vector<D>, e: &Vector<D>) -> f64 {
 /// depth in 2D), with its distance from the centre: (rᵢ, Aᵢ) for particles at `pos` of mass
 /// `m` moving at `vel` about `v_mean`, whose pairs within `h` push each other with gᵢⱼ rᵢⱼ,
 /// g = `pair(i, j, r)` (negative for attraction). A particle at the centre itself has no
-/// radial direction and is left out. Σ Aᵢ is the anisotropy integral; Σ Aᵢ w(rᵢ) weighs it
-/// by a function of radius ([`normal_pressure_at`]).
+/// radial direction and is left out. Σ Aᵢ is the anisotropy integral ([`anisotropy_total`]);
+/// Σ Aᵢ w(rᵢ) weighs it by a function of radius ([`normal_pressure_at`]).
 #[allow(clippy::too_many_arguments)]
 pub fn anisotropies<const D: usize>(
     grid: &CellGrid<D>,
@@ -63,6 +63,11 @@ pub fn anisotropies<const D: usize>(
         shares.push((len, a));
     }
     shares
+}
+
+/// ∫ (P_N − P_T) dV: the sum of the particles' shares ([`anisotropies`]).
+pub fn anisotropy_total(shares: &[(f64, f64)]) -> f64 {
+    shares.iter().map(|s| s.1).sum()
 }
 
 /// The surface over which a drop of radius `r` spreads its tension: 2πR (2D), 4πR² (3D).
@@ -132,9 +137,8 @@ pub fn drop_pressure_tensor<const D: usize>(
         h,
         pair,
     );
-    let integral: f64 = shares.iter().map(|s| s.1).sum();
     TensorReading {
-        sigma: integral / drop_surface(D, r_eq),
+        sigma: anisotropy_total(&shares) / drop_surface(D, r_eq),
         p_normal_half: normal_pressure_at::<D>(&shares, 0.5 * r_eq),
     }
 }
@@ -142,10 +146,6 @@ pub fn drop_pressure_tensor<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn total(shares: &[(f64, f64)]) -> f64 {
-        shares.iter().map(|s| s.1).sum()
-    }
 
     /// A ring of N particles, each bonded to its two neighbours by a bond of tension T (force
     /// magnitude, attractive), is a line of tension T: the integral over S = 2πR gives
@@ -175,7 +175,7 @@ mod tests {
             h,
             |_, _, r| -tension / r,
         );
-        let sigma = total(&shares) / drop_surface(2, radius);
+        let sigma = anisotropy_total(&shares) / drop_surface(2, radius);
         let nf = n as f64;
         let expected = tension * nf / std::f64::consts::PI
             * (std::f64::consts::PI / nf).sin()
@@ -197,7 +197,7 @@ mod tests {
         let grid = CellGrid::build(&pos, 1e-3);
         let still = vec![[0.0; 2]; 2];
         let g = 3.0;
-        let a = total(&anisotropies(
+        let a = anisotropy_total(&anisotropies(
             &grid,
             &pos,
             &still,
@@ -209,7 +209,7 @@ mod tests {
         ));
         assert!((a - g * 0.25e-6).abs() < 1e-18, "{a}");
         let kinetic = |vel: &[[f64; 2]]| {
-            total(&anisotropies(
+            anisotropy_total(&anisotropies(
                 &grid,
                 &pos,
                 vel,
