@@ -110,7 +110,8 @@ pub fn document(v: &Validation, quick: bool) -> String {
 }
 
 /// The free drops of the Laplace rows: radius, centre pressures with their standard errors,
-/// the kinetic part, the centre's density error, the energy route's and the pressure tensor's σ, and the tensor's normal pressure at R/2.
+/// the kinetic part, the centre's density error, the energy route's and the pressure tensor's σ,
+/// and the tensor's normal pressure at R/2.
 pub fn free_drops_markdown(drops: &[FreeDrop]) -> String {
     let mut s = String::from(
         "## The free drops\n\nCentre pressures: volume means (each particle weighted by m/ρ) over the particles within R/2 of the centre of mass, and means over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D of the leapfrog's staggered velocity; P_press would equal P_EOS if the discrete kernel identity held. σ_V: the pressure tensor's ∫(P_N − P_T) dV over the drop's surface; P_N(R/2): the normal pressure at R/2 that the tensor's anisotropy outside R/2 balances, (D − 1)∫(P_N − P_T)/r dr, which equals P_mech if the drop is in mechanical balance and its centre isotropic; each the mean over the same samples ± its standard error.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_N(R/2) (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | σ_V (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
