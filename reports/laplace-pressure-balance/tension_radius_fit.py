@@ -5,7 +5,9 @@ R - r_t in lattice spacings, where r_t = R ((D - 1) sigma_V / (R P_N(R/2)))^(1/D
 at which the drop's measured anisotropy would hold its measured P_N(R/2)
 (`validate::tension_radius_ratio`); the weighted (1/se^2) line of P_mech against 1/r_t and
 against 1/R (slope / (D - 1) as a multiple of the mean-field sigma, intercept in Pa, with the
-errors of the weighted fit); and each drop's P_mech r_t / (D - 1) over the mean field.
+errors of the weighted fit); against 1/(R - delta), delta the drops' mean R - r_t (the row
+"against the surface of tension" of builds from finding 31 on, `validate::tension_line`); and
+each drop's P_mech r_t / (D - 1) over the mean field.
 
     python3 tension_radius_fit.py D SIGMA_KB DX FILE...
     python3 tension_radius_fit.py 2 0.0720 9.88e-5 2d-seed*/validation.md
@@ -45,11 +47,13 @@ for path in sys.argv[4:]:
     p, se = [x[1] for x in d], [x[2] for x in d]
     k = dim - 1
     fits = []
-    for radii in (r_t, [x[0] for x in d]):
+    delta = sum(x[0] - t for x, t in zip(d, r_t)) / len(d)
+    for radii in (r_t, [x[0] for x in d], [x[0] - delta for x in d]):
         s, p0, s_se, p0_se = weighted_line([1 / r for r in radii], p, se)
         fits.append("%.3f ± %.3f, intercept %.1f ± %.1f Pa" % (s / k / kb, s_se / k / kb, p0, p0_se))
     print(path)
     print("  R - r_t (dx):", " / ".join("%.2f" % ((x[0] - t) / dx) for x, t in zip(d, r_t)))
     print("  against 1/r_t: sigma", fits[0])
     print("  against 1/R:   sigma", fits[1])
+    print("  against 1/(R - delta), delta %.2f dx: sigma %s" % (delta / dx, fits[2]))
     print("  P_mech r_t / (D - 1) / mean field:", " / ".join("%.3f" % (x[1] * t / k / kb) for x, t in zip(d, r_t)))

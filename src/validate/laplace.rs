@@ -364,6 +364,18 @@ pub struct Laplace {
     pub intercept_eos_pa: f64,
     pub r2_eos: f64,
     pub sigma_eos_se: f64,
+    /// σ from the same mechanical pressures against the surface of tension, 1/(R − δ) with
+    /// δ = `tension_depth_m` ([`tension_line`]; N/m), its intercept (Pa), r² and standard
+    /// errors; NaN where no drop has a tension radius (a record of an older build)
+    pub sigma_mech_st: f64,
+    pub intercept_mech_st_pa: f64,
+    pub r2_mech_st: f64,
+    pub sigma_mech_st_se: f64,
+    pub intercept_mech_st_se_pa: f64,
+    /// δ = the fitted drops' mean R − r_t, how far inside the equivalent radius the tension
+    /// acts ([`tension_radius_ratio`]; m), and the lattice spacing Δx (m) it is quoted in
+    pub tension_depth_m: f64,
+    pub dx_m: f64,
     /// the mean-field prediction (N/m)
     pub sigma_kb: f64,
     /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
@@ -416,6 +428,7 @@ pub fn laplace(
         &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
+    let (depth, st) = tension_line(dim, &ok);
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
     let sigma_energy =
         largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
@@ -437,6 +450,13 @@ pub fn laplace(
         intercept_eos_pa: eos.intercept,
         r2_eos: eos.r2,
         sigma_eos_se: eos.slope_se / factor,
+        sigma_mech_st: st.slope / factor,
+        intercept_mech_st_pa: st.intercept,
+        r2_mech_st: st.r2,
+        sigma_mech_st_se: st.slope_se / factor,
+        intercept_mech_st_se_pa: st.intercept_se,
+        tension_depth_m: depth,
+        dx_m: base.dx(),
         sigma_kb: kb,
     })
 }
@@ -454,6 +474,42 @@ fn largest_with(drops: &[FreeDrop], value: fn(&FreeDrop) -> f64) -> Option<&Free
 /// P_N = (D − 1)σ_V R^{D−1}/r_t^D ([`normal_pressure_at`]).
 pub fn tension_radius_ratio(dim: usize, sigma_v: f64, p_normal: f64, r: f64) -> f64 {
     ((dim - 1) as f64 * sigma_v / (r * p_normal)).powf(1.0 / dim as f64)
+}
+
+/// A drop's R − r_t (m), how far inside its equivalent radius its tension acts
+/// ([`tension_radius_ratio`]); NaN without a positive σ_V and P_N(R/2).
+fn tension_depth(dim: usize, d: &FreeDrop) -> f64 {
+    let ok = d.sigma_virial > 0.0 && d.p_normal_pa > 0.0;
+    if !ok {
+        return f64::NAN;
+    }
+    d.radius_m * (1.0 - tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m))
+}
+
+/// The mechanical centre pressures of the fitted drops `ok` against the surface of tension:
+/// P = (D − 1)σ/(R − δ), δ the drops' mean [`tension_depth`] (returned, with the line). The
+/// mechanical Laplace jump belongs to the radius where the tension acts; the equivalent
+/// radius R lies δ outside it, and a line against 1/R over R = 8–25Δx reads the slope
+/// 1 + O(δ/R) too steep (docs/physics.md, finding 31). One δ for all drops: each drop's own
+/// r_t carries its σ_V's and P_N's noise into x. NaN where no drop has a tension radius.
+fn tension_line(dim: usize, ok: &[&FreeDrop]) -> (f64, LineFit) {
+    let depths: Vec<f64> = ok
+        .iter()
+        .map(|d| tension_depth(dim, d))
+        .filter(|x| x.is_finite())
+        .collect();
+    let depth = if depths.is_empty() {
+        f64::NAN
+    } else {
+        depths.iter().sum::<f64>() / depths.len() as f64
+    };
+    let inv_rs: Vec<f64> = ok.iter().map(|d| 1.0 / (d.radius_m - depth)).collect();
+    let line = pressure_line(
+        &inv_rs,
+        &ok.iter().map(|d| d.p_mech_pa).collect::<Vec<_>>(),
+        &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
+    );
+    (depth, line)
 }
 
 /// The centre pressures `p` (Pa, ± `se`) against 1/R, each drop weighted by 1/se²
@@ -547,6 +603,29 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             kinetic_note(lap)
         ),
     ));
+    if lap.sigma_mech_st.is_finite() {
+        let dx = lap.dx_m;
+        checks.push(Check::ratio(
+            "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
+            lap.sigma_mech_st,
+            lap.sigma_kb,
+            "N/m",
+            (0.9, 1.1),
+            format!(
+                "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m; intercept {:.1} ± {:.1} Pa",
+                lap.tension_depth_m / dx,
+                lap.drops
+                    .iter()
+                    .map(|d| format!("{:.2}", tension_depth(dim, d) / dx))
+                    .collect::<Vec<_>>()
+                    .join(" / "),
+                lap.r2_mech_st,
+                lap.sigma_mech_st_se,
+                lap.intercept_mech_st_pa,
+                lap.intercept_mech_st_se_pa
+            ),
+        ));
+    }
     checks.push(Check::ratio(
         "σ_eff from the EOS centre pressure / mean-field σ",
         lap.sigma_eos,
@@ -655,6 +734,67 @@ mod tests {
             let got = tension_radius_ratio(dim, sigma_v, p_normal, r);
             assert!((got - 0.9).abs() < 1e-12, "{dim}D: {got}");
         }
+    }
+
+    /// A free drop of radius `r` whose tension `t` acts at r − δ: its centre holds
+    /// (D − 1)t/(r − δ), its anisotropy reads σ_V = t((r − δ)/r)^{D−1}, and P_N(R/2) is the
+    /// centre's pressure.
+    fn drop_held_at(dim: usize, r: f64, t: f64, delta: f64, se: f64) -> FreeDrop {
+        let p = (dim - 1) as f64 * t / (r - delta);
+        FreeDrop {
+            mass_mg: 1.0,
+            n_fluid: 100,
+            radius_m: r,
+            p_eos_pa: f64::NAN,
+            p_mech_pa: p,
+            p_press_pa: f64::NAN,
+            p_kin_pa: f64::NAN,
+            p_mech_se_pa: se,
+            p_eos_se_pa: f64::NAN,
+            samples: 200,
+            centre_density_error: 0.0,
+            stable: true,
+            sigma_energy: f64::NAN,
+            sigma_virial: t * ((r - delta) / r).powi(dim as i32 - 1),
+            sigma_virial_se: f64::NAN,
+            p_normal_pa: p,
+            p_normal_se_pa: f64::NAN,
+        }
+    }
+
+    /// Drops whose tension acts δ inside R give δ back and, against 1/(R − δ), the slope
+    /// (D − 1)t with no intercept; against 1/R the same pressures read a steeper line with a
+    /// negative intercept. A drop without a tensor reading is left out of δ.
+    #[test]
+    fn the_surface_of_tension_line_holds_the_tension_where_it_acts() {
+        let (t, delta) = (0.07, 1.3e-4);
+        for dim in [2usize, 3] {
+            let k = (dim - 1) as f64;
+            let mut drops: Vec<FreeDrop> = [1.2e-3, 1.6e-3, 2.4e-3, 3.2e-3]
+                .iter()
+                .zip([4.0, 3.0, 2.0, 1.5])
+                .map(|(&r, se)| drop_held_at(dim, r, t, delta, se))
+                .collect();
+            drops[1].p_normal_pa = f64::NAN;
+            let ok: Vec<&FreeDrop> = drops.iter().collect();
+            let (depth, line) = tension_line(dim, &ok);
+            assert!((depth - delta).abs() < 1e-15, "{dim}D: δ {depth}");
+            assert!((line.slope / k - t).abs() < 1e-12, "{dim}D: {line:?}");
+            assert!(line.intercept.abs() < 1e-9, "{dim}D: {line:?}");
+            let inv_r: Vec<f64> = drops.iter().map(|d| 1.0 / d.radius_m).collect();
+            let p: Vec<f64> = drops.iter().map(|d| d.p_mech_pa).collect();
+            let plain = pressure_line(&inv_r, &p, &[4.0, 3.0, 2.0, 1.5]);
+            assert!(
+                plain.slope / k > 1.05 * t && plain.intercept < 0.0,
+                "{plain:?}"
+            );
+        }
+        let cold = drop_held_at(3, 1e-3, t, delta, 1.0);
+        let none = FreeDrop {
+            sigma_virial: f64::NAN,
+            ..cold
+        };
+        assert!(tension_line(3, &[&none, &none]).0.is_nan());
     }
 
     #[test]

@@ -74,6 +74,22 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         .expect("the balance row");
     assert!((balance.ratio - 1.496).abs() < 0.02, "{balance:?}");
     assert_eq!(balance.verdict, validate::Verdict::Warn, "{balance:?}");
+    // the line against the surface of tension 1/(R − δ): these unbalanced drops' tension
+    // radii put δ at 0.34Δx (measured 0.336) and the slope at 0.76 of the mean field
+    // (measured 0.757; against 1/R 0.843), a row of its own
+    let depth = l.tension_depth_m / l.dx_m;
+    assert!((depth - 0.336).abs() < 0.02, "δ {depth}Δx");
+    let st = l.sigma_mech_st / l.sigma_kb;
+    assert!(
+        (st - 0.757).abs() < 0.02 && l.sigma_mech_st_se > 0.0,
+        "{st}"
+    );
+    assert!(
+        validate::laplace_checks(&l, 3)
+            .iter()
+            .any(|c| c.check.contains("surface of tension") && c.ratio == st),
+        "the surface-of-tension row"
+    );
     // 200 samples of the run's second half, each mean with its standard error, and the
     // kinetic part of the mechanical pressure (the start's motion; no thermostat)
     for d in &l.drops {
