@@ -47,6 +47,11 @@ pub struct LineFit {
     pub r2: f64,
     pub intercept_se: f64,
     pub slope_se: f64,
+    /// the reduced χ² = Σ w (y − a − b x)² / (n − 2) = (S_yy − S_xy²/S_xx)/(n − 2), NaN with
+    /// two points: about 1 where the points scatter about the line as their errors say; above
+    /// it, the errors leave out a scatter of their own and the slope's true error is about
+    /// √χ²_ν times `slope_se` (the Birge ratio)
+    pub chi2_nu: f64,
 }
 
 /// The line through points whose values y carry independent errors `se`, each weighted by
@@ -91,6 +96,11 @@ pub fn weighted_line(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
         },
         intercept_se: (1.0 / total + mx * mx / sxx).sqrt(),
         slope_se: 1.0 / sxx.sqrt(),
+        chi2_nu: if x.len() > 2 {
+            (syy - sxy * sxy / sxx).max(0.0) / (x.len() - 2) as f64
+        } else {
+            f64::NAN
+        },
     })
 }
 
@@ -168,6 +178,19 @@ mod tests {
             "{f:?}"
         );
         assert_eq!(weighted_line(&[1.0], &[1.0], &[1.0]), None);
+        // the reduced χ²: three points (0, 0), (1, 1), (2, 0) with errors 1 fit the line
+        // 1/3 + 0·x, residuals −1/3, 2/3, −1/3: χ² = 2/3 over one degree of freedom; twice
+        // the errors, a quarter of it; two points have none
+        let f = weighted_line(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.0], &[1.0; 3]).unwrap();
+        assert!((f.chi2_nu - 2.0 / 3.0).abs() < 1e-12, "{f:?}");
+        let f = weighted_line(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.0], &[2.0; 3]).unwrap();
+        assert!((f.chi2_nu - 1.0 / 6.0).abs() < 1e-12, "{f:?}");
+        assert!(
+            weighted_line(&[-1.0, 1.0], &[1.0, 5.0], &[3.0, 4.0])
+                .unwrap()
+                .chi2_nu
+                .is_nan()
+        );
         assert_eq!(weighted_line(&[1.0, 2.0], &[1.0, 2.0], &[1.0, 0.0]), None);
         assert_eq!(
             weighted_line(&[1.0, 2.0], &[1.0, 2.0], &[1.0, f64::NAN]),

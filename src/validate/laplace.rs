@@ -359,6 +359,10 @@ pub struct Laplace {
     /// errors ([`line_se`])
     pub sigma_mech_se: f64,
     pub intercept_mech_se_pa: f64,
+    /// the mechanical line's reduced χ² over the drops ([`LineFit::chi2_nu`]): how far the
+    /// drops scatter about it beyond their sampling errors (each drop keeps a tension of its
+    /// own over a run; docs/physics.md, finding 31)
+    pub chi2_nu_mech: f64,
     /// the same from the EOS pressure
     pub sigma_eos: f64,
     pub intercept_eos_pa: f64,
@@ -372,6 +376,7 @@ pub struct Laplace {
     pub r2_mech_st: f64,
     pub sigma_mech_st_se: f64,
     pub intercept_mech_st_se_pa: f64,
+    pub chi2_nu_mech_st: f64,
     /// δ = the fitted drops' mean R − r_t, how far inside the equivalent radius the tension
     /// acts ([`tension_radius_ratio`]; m), and the lattice spacing Δx (m) it is quoted in
     pub tension_depth_m: f64,
@@ -446,6 +451,7 @@ pub fn laplace(
         r2_mech: mech.r2,
         sigma_mech_se: mech.slope_se / factor,
         intercept_mech_se_pa: mech.intercept_se,
+        chi2_nu_mech: mech.chi2_nu,
         sigma_eos: eos.slope / factor,
         intercept_eos_pa: eos.intercept,
         r2_eos: eos.r2,
@@ -455,6 +461,7 @@ pub fn laplace(
         r2_mech_st: st.r2,
         sigma_mech_st_se: st.slope_se / factor,
         intercept_mech_st_se_pa: st.intercept_se,
+        chi2_nu_mech_st: st.chi2_nu,
         tension_depth_m: depth,
         dx_m: base.dx(),
         sigma_kb: kb,
@@ -527,6 +534,7 @@ fn pressure_line(inv_r: &[f64], p: &[f64], se: &[f64]) -> LineFit {
             r2,
             intercept_se,
             slope_se,
+            chi2_nu: f64::NAN,
         }
     })
 }
@@ -565,6 +573,21 @@ fn each_drop(lap: &Laplace, value: fn(&FreeDrop) -> f64) -> String {
     each.join(" / ")
 }
 
+/// A line's error `se` with the drops' scatter about it, for a row's note: × √χ²_ν where the
+/// drops scatter more than their sampling errors say (the Birge ratio; never below `se`);
+/// "" for a line through two drops, which shows no scatter.
+fn scatter_note(chi2_nu: f64, se: f64, digits: usize, unit: &str) -> String {
+    if !chi2_nu.is_finite() {
+        return String::new();
+    }
+    let k = chi2_nu.sqrt();
+    format!(
+        ", ± {:.*} {unit} with the drops' scatter about the line (√χ²_ν = {k:.2})",
+        digits,
+        se * k.max(1.0)
+    )
+}
+
 /// The kinetic pressure's range over the drops, for the mechanical row's note ("" when no
 /// drop has one: a record of an older build).
 fn kinetic_note(lap: &Laplace) -> String {
@@ -595,11 +618,12 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}",
+            "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}{}",
             lap.drops.iter().filter(|d| d.fitted()).count(),
             lap.drops.len(),
             lap.r2_mech,
             lap.sigma_mech_se,
+            scatter_note(lap.chi2_nu_mech, lap.sigma_mech_se, 4, "N/m"),
             kinetic_note(lap)
         ),
     ));
@@ -612,7 +636,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "N/m",
             (0.9, 1.1),
             format!(
-                "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m; intercept {:.1} ± {:.1} Pa",
+                "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m{}; intercept {:.1} ± {:.1} Pa",
                 lap.tension_depth_m / dx,
                 lap.drops
                     .iter()
@@ -621,6 +645,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
                     .join(" / "),
                 lap.r2_mech_st,
                 lap.sigma_mech_st_se,
+                scatter_note(lap.chi2_nu_mech_st, lap.sigma_mech_st_se, 4, "N/m"),
                 lap.intercept_mech_st_pa,
                 lap.intercept_mech_st_se_pa
             ),
@@ -701,8 +726,10 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "",
         (0.0, 0.0),
         format!(
-            "{:.1} ± {:.1} Pa (the drops' sampling errors); should vanish: no pressure outside a drop",
-            lap.intercept_mech_pa, lap.intercept_mech_se_pa
+            "{:.1} ± {:.1} Pa (the drops' sampling errors){}; should vanish: no pressure outside a drop",
+            lap.intercept_mech_pa,
+            lap.intercept_mech_se_pa,
+            scatter_note(lap.chi2_nu_mech, lap.intercept_mech_se_pa, 1, "Pa")
         ),
     );
     c.ratio = f64::NAN;
@@ -779,6 +806,10 @@ mod tests {
             let ok: Vec<&FreeDrop> = drops.iter().collect();
             let (depth, line) = tension_line(dim, &ok);
             assert!((depth - delta).abs() < 1e-15, "{dim}D: δ {depth}");
+            assert!(
+                line.chi2_nu < 1e-12,
+                "{dim}D: on the line, no scatter: {line:?}"
+            );
             assert!((line.slope / k - t).abs() < 1e-12, "{dim}D: {line:?}");
             assert!(line.intercept.abs() < 1e-9, "{dim}D: {line:?}");
             let inv_r: Vec<f64> = drops.iter().map(|d| 1.0 / d.radius_m).collect();
@@ -795,6 +826,18 @@ mod tests {
             ..cold
         };
         assert!(tension_line(3, &[&none, &none]).0.is_nan());
+    }
+
+    /// The scatter's note: √χ²_ν = 2 doubles the error, a line closer than its errors keeps
+    /// it, two drops add nothing.
+    #[test]
+    fn the_scatter_note_widens_the_error_by_the_birge_ratio() {
+        assert_eq!(
+            scatter_note(4.0, 0.01, 4, "N/m"),
+            ", ± 0.0200 N/m with the drops' scatter about the line (√χ²_ν = 2.00)"
+        );
+        assert!(scatter_note(0.25, 1.5, 1, "Pa").starts_with(", ± 1.5 Pa "));
+        assert_eq!(scatter_note(f64::NAN, 0.01, 4, "N/m"), "");
     }
 
     #[test]

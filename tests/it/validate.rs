@@ -101,6 +101,9 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         );
     }
     assert!(l.sigma_mech_se > 0.0 && l.sigma_mech_se.is_finite());
+    // the three cold drops lie off their line by √49 = 7 of their sampling errors (measured
+    // χ²_ν 49.2): each drop keeps a pressure of its own that the samples do not average out
+    assert!((l.chi2_nu_mech - 49.2).abs() < 2.0, "{}", l.chi2_nu_mech);
     let broken = hand_3d(&["surface.s_ff=0.0"]);
     let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01, None).unwrap();
     eprintln!("{b:#?}");
