@@ -5,7 +5,8 @@ R - r_t in lattice spacings, where r_t = R ((D - 1) sigma_V / (R P_N(R/2)))^(1/D
 at which the drop's measured anisotropy would hold its measured P_N(R/2)
 (`validate::tension_radius_ratio`); the weighted (1/se^2) line of P_mech against 1/r_t and
 against 1/R (slope / (D - 1) as a multiple of the mean-field sigma, intercept in Pa, with the
-errors of the weighted fit); against 1/(R - delta), delta the drops' mean R - r_t (the row
+errors of the weighted fit, and those errors widened by the drops' scatter about the line,
+sqrt(chi2_nu), as the rows of builds from ff6cf02 on do); against 1/(R - delta), delta the drops' mean R - r_t (the row
 "against the surface of tension" of builds from finding 31 on, `validate::tension_line`); and
 each drop's P_mech r_t / (D - 1) over the mean field.
 
@@ -40,6 +41,14 @@ def weighted_line(x, y, se):
     return slope, my - slope * mx, (1 / sxx) ** 0.5, (1 / sw + mx * mx / sxx) ** 0.5
 
 
+def chi2_nu(x, y, se, slope, intercept):
+    """The reduced chi-square of the line over the points (NaN with two)."""
+    if len(x) < 3:
+        return float("nan")
+    r = sum(((b - intercept - slope * a) / s) ** 2 for a, b, s in zip(x, y, se))
+    return r / (len(x) - 2)
+
+
 dim, kb, dx = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
 for path in sys.argv[4:]:
     d = drops(path)
@@ -49,8 +58,14 @@ for path in sys.argv[4:]:
     fits = []
     delta = sum(x[0] - t for x, t in zip(d, r_t)) / len(d)
     for radii in (r_t, [x[0] for x in d], [x[0] - delta for x in d]):
-        s, p0, s_se, p0_se = weighted_line([1 / r for r in radii], p, se)
-        fits.append("%.3f ± %.3f, intercept %.1f ± %.1f Pa" % (s / k / kb, s_se / k / kb, p0, p0_se))
+        x = [1 / r for r in radii]
+        s, p0, s_se, p0_se = weighted_line(x, p, se)
+        c = chi2_nu(x, p, se, s, p0)
+        wide = max(1.0, c**0.5) if c == c else float("nan")
+        fits.append(
+            "%.3f ± %.3f (± %.3f with the scatter, chi2_nu %.1f), intercept %.1f ± %.1f Pa"
+            % (s / k / kb, s_se / k / kb, wide * s_se / k / kb, c, p0, p0_se)
+        )
     print(path)
     print("  R - r_t (dx):", " / ".join("%.2f" % ((x[0] - t) / dx) for x, t in zip(d, r_t)))
     print("  against 1/r_t: sigma", fits[0])
