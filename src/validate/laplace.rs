@@ -423,17 +423,15 @@ pub fn laplace(
     let ok: Vec<&FreeDrop> = drops.iter().filter(|d| d.fitted()).collect();
     let inv_r: Vec<f64> = ok.iter().map(|d| 1.0 / d.radius_m).collect();
     let factor = if dim == 3 { 2.0 } else { 1.0 };
-    let mech = pressure_line(
-        &inv_r,
-        &ok.iter().map(|d| d.p_mech_pa).collect::<Vec<_>>(),
-        &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
-    );
+    let p_mech: Vec<f64> = ok.iter().map(|d| d.p_mech_pa).collect();
+    let p_mech_se: Vec<f64> = ok.iter().map(|d| d.p_mech_se_pa).collect();
+    let mech = pressure_line(&inv_r, &p_mech, &p_mech_se);
     let eos = pressure_line(
         &inv_r,
         &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
         &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
     );
-    let (depth, st) = tension_line(dim, &ok);
+    let (depth, st) = tension_line(dim, &ok, &p_mech, &p_mech_se);
     let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
     let sigma_energy =
         largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
@@ -493,13 +491,13 @@ fn tension_depth(dim: usize, d: &FreeDrop) -> f64 {
     d.radius_m * (1.0 - tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m))
 }
 
-/// The mechanical centre pressures of the fitted drops `ok` against the surface of tension:
+/// The mechanical centre pressures `p` (± `se`) of the fitted drops `ok` against the surface of tension:
 /// P = (D − 1)σ/(R − δ), δ the drops' mean [`tension_depth`] (returned, with the line). The
 /// mechanical Laplace jump belongs to the radius where the tension acts; the equivalent
 /// radius R lies δ outside it, and a line against 1/R over R = 8–25Δx reads the slope
 /// 1 + O(δ/R) too steep (docs/physics.md, finding 31). One δ for all drops: each drop's own
 /// r_t carries its σ_V's and P_N's noise into x. NaN where no drop has a tension radius.
-fn tension_line(dim: usize, ok: &[&FreeDrop]) -> (f64, LineFit) {
+fn tension_line(dim: usize, ok: &[&FreeDrop], p: &[f64], se: &[f64]) -> (f64, LineFit) {
     let depths: Vec<f64> = ok
         .iter()
         .map(|d| tension_depth(dim, d))
@@ -511,12 +509,7 @@ fn tension_line(dim: usize, ok: &[&FreeDrop]) -> (f64, LineFit) {
         depths.iter().sum::<f64>() / depths.len() as f64
     };
     let inv_rs: Vec<f64> = ok.iter().map(|d| 1.0 / (d.radius_m - depth)).collect();
-    let line = pressure_line(
-        &inv_rs,
-        &ok.iter().map(|d| d.p_mech_pa).collect::<Vec<_>>(),
-        &ok.iter().map(|d| d.p_mech_se_pa).collect::<Vec<_>>(),
-    );
-    (depth, line)
+    (depth, pressure_line(&inv_rs, p, se))
 }
 
 /// The centre pressures `p` (Pa, ± `se`) against 1/R, each drop weighted by 1/se²
@@ -563,12 +556,13 @@ pub fn line_se(x: &[f64], se: &[f64]) -> (f64, f64) {
     )
 }
 
-/// A value of every free drop, smallest first, for a row's note: "0.0716 / 0.0722 / …".
-fn each_drop(lap: &Laplace, value: fn(&FreeDrop) -> f64) -> String {
+/// A value of every free drop to `digits` decimals, smallest first, for a row's note:
+/// "0.0716 / 0.0722 / …".
+fn each_drop(lap: &Laplace, digits: usize, value: impl Fn(&FreeDrop) -> f64) -> String {
     let each: Vec<String> = lap
         .drops
         .iter()
-        .map(|d| format!("{:.4}", value(d)))
+        .map(|d| format!("{:.*}", digits, value(d)))
         .collect();
     each.join(" / ")
 }
@@ -638,11 +632,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             format!(
                 "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m{}; intercept {:.1} ± {:.1} Pa",
                 lap.tension_depth_m / dx,
-                lap.drops
-                    .iter()
-                    .map(|d| format!("{:.2}", tension_depth(dim, d) / dx))
-                    .collect::<Vec<_>>()
-                    .join(" / "),
+                each_drop(lap, 2, |d| tension_depth(dim, d) / dx),
                 lap.r2_mech_st,
                 lap.sigma_mech_st_se,
                 scatter_note(lap.chi2_nu_mech_st, lap.sigma_mech_st_se, 4, "N/m"),
@@ -670,7 +660,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         (0.9, 1.1),
         format!(
             "the largest stable drop's excess energy over its bulk's per area; each drop, smallest first: {} N/m",
-            each_drop(lap, |d| d.sigma_energy)
+            each_drop(lap, 4, |d| d.sigma_energy)
         ),
     ));
     checks.push(Check::ratio(
@@ -683,7 +673,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "the largest stable drop's, ± {:.4} N/m (batch means); the Laplace slope σ_mech is {:.2}× it; each drop, smallest first: {} N/m",
             lap.sigma_virial_se,
             sigma / lap.sigma_virial,
-            each_drop(lap, |d| d.sigma_virial)
+            each_drop(lap, 4, |d| d.sigma_virial)
         ),
     ));
     if let Some(d) = largest_with(&lap.drops, |d| d.p_normal_pa) {
@@ -795,16 +785,18 @@ mod tests {
     #[test]
     fn the_surface_of_tension_line_holds_the_tension_where_it_acts() {
         let (t, delta) = (0.07, 1.3e-4);
+        let se = [4.0, 3.0, 2.0, 1.5];
         for dim in [2usize, 3] {
             let k = (dim - 1) as f64;
             let mut drops: Vec<FreeDrop> = [1.2e-3, 1.6e-3, 2.4e-3, 3.2e-3]
                 .iter()
-                .zip([4.0, 3.0, 2.0, 1.5])
+                .zip(se)
                 .map(|(&r, se)| drop_held_at(dim, r, t, delta, se))
                 .collect();
             drops[1].p_normal_pa = f64::NAN;
             let ok: Vec<&FreeDrop> = drops.iter().collect();
-            let (depth, line) = tension_line(dim, &ok);
+            let p: Vec<f64> = drops.iter().map(|d| d.p_mech_pa).collect();
+            let (depth, line) = tension_line(dim, &ok, &p, &se);
             assert!((depth - delta).abs() < 1e-15, "{dim}D: δ {depth}");
             assert!(
                 line.chi2_nu < 1e-12,
@@ -813,8 +805,7 @@ mod tests {
             assert!((line.slope / k - t).abs() < 1e-12, "{dim}D: {line:?}");
             assert!(line.intercept.abs() < 1e-9, "{dim}D: {line:?}");
             let inv_r: Vec<f64> = drops.iter().map(|d| 1.0 / d.radius_m).collect();
-            let p: Vec<f64> = drops.iter().map(|d| d.p_mech_pa).collect();
-            let plain = pressure_line(&inv_r, &p, &[4.0, 3.0, 2.0, 1.5]);
+            let plain = pressure_line(&inv_r, &p, &se);
             assert!(
                 plain.slope / k > 1.05 * t && plain.intercept < 0.0,
                 "{plain:?}"
@@ -825,7 +816,11 @@ mod tests {
             sigma_virial: f64::NAN,
             ..cold
         };
-        assert!(tension_line(3, &[&none, &none]).0.is_nan());
+        assert!(
+            tension_line(3, &[&none, &none], &[1.0; 2], &[1.0; 2])
+                .0
+                .is_nan()
+        );
     }
 
     /// The scatter's note: √χ²_ν = 2 doubles the error, a line closer than its errors keeps
