@@ -368,15 +368,9 @@ pub struct Laplace {
     pub intercept_eos_pa: f64,
     pub r2_eos: f64,
     pub sigma_eos_se: f64,
-    /// σ from the same mechanical pressures against the surface of tension, 1/(R − δ) with
-    /// δ = `tension_depth_m` ([`tension_line`]; N/m), its intercept (Pa), r² and standard
-    /// errors; NaN where no drop has a tension radius (a record of an older build)
-    pub sigma_mech_st: f64,
-    pub intercept_mech_st_pa: f64,
-    pub r2_mech_st: f64,
-    pub sigma_mech_st_se: f64,
-    pub intercept_mech_st_se_pa: f64,
-    pub chi2_nu_mech_st: f64,
+    /// the same mechanical pressures against the surface of tension, 1/(R − δ) with
+    /// δ = `tension_depth_m` ([`tension_line`]); NaN where no drop has a tension radius
+    pub mech_st: LaplaceLine,
     /// δ = the fitted drops' mean R − r_t, how far inside the equivalent radius the tension
     /// acts ([`tension_radius_ratio`]; m), and the lattice spacing Δx (m) it is quoted in
     pub tension_depth_m: f64,
@@ -389,6 +383,34 @@ pub struct Laplace {
     /// ([`drop_pressure_tensor`]) and its standard error
     pub sigma_virial: f64,
     pub sigma_virial_se: f64,
+}
+
+/// A Laplace line read as a tension: P = (D − 1)σ/r + P₀ over the drops.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct LaplaceLine {
+    /// σ (N/m) and its standard error from the drops' sampling errors
+    pub sigma: f64,
+    pub sigma_se: f64,
+    /// the intercept P₀ (Pa) and its standard error
+    pub intercept_pa: f64,
+    pub intercept_se_pa: f64,
+    pub r2: f64,
+    /// the drops' scatter about the line ([`LineFit::chi2_nu`])
+    pub chi2_nu: f64,
+}
+
+impl LaplaceLine {
+    /// The line `fit` of pressure against 1/r, its slope over `factor` = D − 1.
+    fn of(fit: &LineFit, factor: f64) -> Self {
+        LaplaceLine {
+            sigma: fit.slope / factor,
+            sigma_se: fit.slope_se / factor,
+            intercept_pa: fit.intercept,
+            intercept_se_pa: fit.intercept_se,
+            r2: fit.r2,
+            chi2_nu: fit.chi2_nu,
+        }
+    }
 }
 
 /// The SI pair strength of the fluid–fluid force (N, or N/m in 2D), if the reading has one.
@@ -454,12 +476,7 @@ pub fn laplace(
         intercept_eos_pa: eos.intercept,
         r2_eos: eos.r2,
         sigma_eos_se: eos.slope_se / factor,
-        sigma_mech_st: st.slope / factor,
-        intercept_mech_st_pa: st.intercept,
-        r2_mech_st: st.r2,
-        sigma_mech_st_se: st.slope_se / factor,
-        intercept_mech_st_se_pa: st.intercept_se,
-        chi2_nu_mech_st: st.chi2_nu,
+        mech_st: LaplaceLine::of(&st, factor),
         tension_depth_m: depth,
         dx_m: base.dx(),
         sigma_kb: kb,
@@ -621,11 +638,12 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             kinetic_note(lap)
         ),
     ));
-    if lap.sigma_mech_st.is_finite() {
+    let st = &lap.mech_st;
+    if st.sigma.is_finite() {
         let dx = lap.dx_m;
         checks.push(Check::ratio(
             "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
-            lap.sigma_mech_st,
+            st.sigma,
             lap.sigma_kb,
             "N/m",
             (0.9, 1.1),
@@ -633,11 +651,11 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
                 "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m{}; intercept {:.1} ± {:.1} Pa",
                 lap.tension_depth_m / dx,
                 each_drop(lap, 2, |d| tension_depth(dim, d) / dx),
-                lap.r2_mech_st,
-                lap.sigma_mech_st_se,
-                scatter_note(lap.chi2_nu_mech_st, lap.sigma_mech_st_se, 4, "N/m"),
-                lap.intercept_mech_st_pa,
-                lap.intercept_mech_st_se_pa
+                st.r2,
+                st.sigma_se,
+                scatter_note(st.chi2_nu, st.sigma_se, 4, "N/m"),
+                st.intercept_pa,
+                st.intercept_se_pa
             ),
         ));
     }

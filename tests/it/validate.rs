@@ -79,9 +79,9 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
     // (measured 0.757; against 1/R 0.843), a row of its own
     let depth = l.tension_depth_m / l.dx_m;
     assert!((depth - 0.336).abs() < 0.02, "δ {depth}Δx");
-    let st = l.sigma_mech_st / l.sigma_kb;
+    let st = l.mech_st.sigma / l.sigma_kb;
     assert!(
-        (st - 0.757).abs() < 0.02 && l.sigma_mech_st_se > 0.0,
+        (st - 0.757).abs() < 0.02 && l.mech_st.sigma_se > 0.0,
         "{st}"
     );
     assert!(
