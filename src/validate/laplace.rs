@@ -515,16 +515,11 @@ fn tension_depth(dim: usize, d: &FreeDrop) -> f64 {
 /// 1 + O(δ/R) too steep (docs/physics.md, finding 31). One δ for all drops: each drop's own
 /// r_t carries its σ_V's and P_N's noise into x. NaN where no drop has a tension radius.
 fn tension_line(dim: usize, ok: &[&FreeDrop], p: &[f64], se: &[f64]) -> (f64, LineFit) {
-    let depths: Vec<f64> = ok
+    let depths = ok
         .iter()
         .map(|d| tension_depth(dim, d))
-        .filter(|x| x.is_finite())
-        .collect();
-    let depth = if depths.is_empty() {
-        f64::NAN
-    } else {
-        depths.iter().sum::<f64>() / depths.len() as f64
-    };
+        .filter(|x| x.is_finite());
+    let depth = crate::stats::mean_and_variance(depths).map_or(f64::NAN, |(mean, _)| mean);
     let inv_rs: Vec<f64> = ok.iter().map(|d| 1.0 / (d.radius_m - depth)).collect();
     (depth, pressure_line(&inv_rs, p, se))
 }
