@@ -81,12 +81,17 @@ impl Command {
 #[derive(clap::Args)]
 struct ReportArgs {
     /// a calibration's or a simulation's output folder (with its summary.json)
-    #[arg(long, required_unless_present = "history")]
+    #[arg(long, required_unless_present_any = ["history", "laplace_seeds"])]
     from: Option<PathBuf>,
     /// instead: draw the regression history (reports/history.csv) as history.png/svg beside it
     /// (or into --out)
     #[arg(long, conflicts_with = "from")]
     history: Option<PathBuf>,
+    /// instead: the Laplace rows over seeds from saved `validate --laplace` folders of one
+    /// parameter set at different `scene.seed`s (comma-separated, at least two), refitted from
+    /// their drops, as laplace-seeds.md/.csv/.json in --out [default: reports/runs/laplace-seeds]
+    #[arg(long, value_name = "DIRS", conflicts_with_all = ["from", "history"])]
+    laplace_seeds: Option<String>,
     /// where to write [default: FROM/report]
     #[arg(long)]
     out: Option<PathBuf>,
@@ -308,7 +313,18 @@ fn report(a: &ReportArgs) -> Result<PathBuf, String> {
         )?;
         return Ok(out.join("history.png"));
     }
-    let from = a.from.as_ref().expect("clap requires --from or --history");
+    if let Some(dirs) = &a.laplace_seeds {
+        let dirs: Vec<PathBuf> = dirs.split(',').map(|d| PathBuf::from(d.trim())).collect();
+        let out = a
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("reports/runs/laplace-seeds"));
+        return dropcal::validate::write_laplace_seeds(&out, &dirs);
+    }
+    let from = a
+        .from
+        .as_ref()
+        .expect("clap requires --from, --history or --laplace-seeds");
     let res = dropcal::report::load_results(from)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
     let thesis = dropcal::report::thesis::load(&a.thesis, res.dim)?;
@@ -436,6 +452,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
     let report_args = ReportArgs {
         from: Some(out.clone()),
         history: None,
+        laplace_seeds: None,
         out: None,
         data: a.data.clone(),
         thesis: a.data.with_file_name("thesis_results.csv"),

@@ -48,6 +48,13 @@ pub struct ValidateArgs {
     /// show whether the centre pressure's offset stays as R grows
     #[arg(long, value_name = "MASSES", conflicts_with = "rayleigh")]
     laplace_masses: Option<String>,
+    /// run the free drops of the Laplace rows at this many jitter seeds (the configured
+    /// `scene.seed` and those after it) and judge every Laplace route over them as well: the
+    /// seeds' mean, its error their spread (one run's drops scatter about their line beyond
+    /// their sampling errors; docs/physics.md, finding 31)
+    #[arg(long, default_value_t = 1, conflicts_with = "rayleigh",
+          value_parser = clap::value_parser!(u64).range(1..=100))]
+    seeds: u64,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
     /// mode's frequency does not depend on them
     #[arg(long, value_name = "KICKS", requires = "rayleigh", default_value = "1")]
@@ -91,15 +98,21 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
     };
     let started = std::time::Instant::now();
     eprintln!(
-        "validating the {dim}D parameter set{}{} …",
+        "validating the {dim}D parameter set{}{}{} …",
         if a.laplace {
             ", the Laplace rows only"
         } else {
             ""
         },
+        if a.seeds > 1 {
+            format!(", the free drops at {} seeds", a.seeds)
+        } else {
+            String::new()
+        },
         if a.quick { " (quick)" } else { "" }
     );
     let mut plan = validate::Plan::new(a.quick);
+    plan.laplace_seeds = a.seeds as usize;
     if let Some(t) = a.laplace_t {
         if !(t.is_finite() && t > 0.0 && t <= 10.0) {
             return input_error(format!(

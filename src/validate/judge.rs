@@ -106,7 +106,10 @@ pub fn document(v: &Validation, quick: bool) -> String {
         markdown(&v.checks),
         WATER_SIGMA,
         free_drops_markdown(&v.laplace.drops)
-    )
+    ) + &v
+        .laplace_seeds
+        .as_ref()
+        .map_or(String::new(), |s| format!("\n{}", seeds_table(s)))
 }
 
 /// The free drops of the Laplace rows: radius, centre pressures with their standard errors,

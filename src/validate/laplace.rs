@@ -422,65 +422,93 @@ pub fn s_ff_si(cfg: &Config) -> Option<f64> {
 }
 
 /// Free drops of `masses` (mg) over `t_end` (s), in parallel, and the fits of their centre
-/// pressures against 1/R. With `answers`, each drop is kept there as it finishes and a drop
-/// kept before is not run again.
+/// pressures against 1/R ([`Laplace::of_drops`]). With `answers`, each drop is kept there as
+/// it finishes and a drop kept before is not run again.
 pub fn laplace(
     base: &Config,
     masses: &[f64],
     t_end: f64,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<Laplace, String> {
-    let dim = base.scene.dim;
-    let tasks: Vec<FreeDropTask> = masses
+    let drops = free_drops(std::slice::from_ref(base), masses, t_end, answers)?;
+    let drops = drops.into_iter().next().unwrap_or_default();
+    Ok(Laplace::of_drops(drops, base))
+}
+
+/// The free drops of `masses` (mg) over `t_end` (s) on each parameter set of `bases`, all in
+/// one parallel batch: one list per base, in the order of `masses`. The first failed drop is
+/// the error.
+pub fn free_drops(
+    bases: &[Config],
+    masses: &[f64],
+    t_end: f64,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<Vec<Vec<FreeDrop>>, String> {
+    let tasks: Vec<FreeDropTask> = bases
         .iter()
-        .map(|&mass_mg| FreeDropTask {
-            base: base.without_wall(),
-            mass_mg,
-            t_end,
+        .flat_map(|base| {
+            masses.iter().map(move |&mass_mg| FreeDropTask {
+                base: base.without_wall(),
+                mass_mg,
+                t_end,
+            })
         })
         .collect();
     let drops: Vec<FreeDrop> = crate::farm::map_kept(&tasks, answers, |_, _| {})
         .into_iter()
         .collect::<Result<_, _>>()?;
-    let ok: Vec<&FreeDrop> = drops.iter().filter(|d| d.fitted()).collect();
-    let inv_r: Vec<f64> = ok.iter().map(|d| 1.0 / d.radius_m).collect();
-    let factor = if dim == 3 { 2.0 } else { 1.0 };
-    let p_mech: Vec<f64> = ok.iter().map(|d| d.p_mech_pa).collect();
-    let p_mech_se: Vec<f64> = ok.iter().map(|d| d.p_mech_se_pa).collect();
-    let mech = pressure_line(&inv_r, &p_mech, &p_mech_se);
-    let eos = pressure_line(
-        &inv_r,
-        &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
-        &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
-    );
-    let (depth, st) = tension_line(dim, &ok, &p_mech, &p_mech_se);
-    let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
-    let sigma_energy =
-        largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
-    let (sigma_virial, sigma_virial_se) = largest_with(&drops, |d| d.sigma_virial)
-        .map_or((f64::NAN, f64::NAN), |d| {
-            (d.sigma_virial, d.sigma_virial_se)
-        });
-    Ok(Laplace {
-        sigma_energy,
-        sigma_virial,
-        sigma_virial_se,
-        drops,
-        sigma_mech: mech.slope / factor,
-        intercept_mech_pa: mech.intercept,
-        r2_mech: mech.r2,
-        sigma_mech_se: mech.slope_se / factor,
-        intercept_mech_se_pa: mech.intercept_se,
-        chi2_nu_mech: mech.chi2_nu,
-        sigma_eos: eos.slope / factor,
-        intercept_eos_pa: eos.intercept,
-        r2_eos: eos.r2,
-        sigma_eos_se: eos.slope_se / factor,
-        mech_st: LaplaceLine::of(&st, factor),
-        tension_depth_m: depth,
-        dx_m: base.dx(),
-        sigma_kb: kb,
-    })
+    Ok(drops
+        .chunks(masses.len().max(1))
+        .map(<[FreeDrop]>::to_vec)
+        .collect())
+}
+
+impl Laplace {
+    /// The Laplace lines and the surface routes' σ of `drops` run on the parameter set `base`
+    /// (its dimension, lattice spacing and mean-field σ): a pure function of the drops, so
+    /// that a saved record's drops give the same lines again ([`laplace_seeds_of_folders`]).
+    pub fn of_drops(drops: Vec<FreeDrop>, base: &Config) -> Laplace {
+        let dim = base.scene.dim;
+        let ok: Vec<&FreeDrop> = drops.iter().filter(|d| d.fitted()).collect();
+        let inv_r: Vec<f64> = ok.iter().map(|d| 1.0 / d.radius_m).collect();
+        let factor = if dim == 3 { 2.0 } else { 1.0 };
+        let p_mech: Vec<f64> = ok.iter().map(|d| d.p_mech_pa).collect();
+        let p_mech_se: Vec<f64> = ok.iter().map(|d| d.p_mech_se_pa).collect();
+        let mech = pressure_line(&inv_r, &p_mech, &p_mech_se);
+        let eos = pressure_line(
+            &inv_r,
+            &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
+            &ok.iter().map(|d| d.p_eos_se_pa).collect::<Vec<_>>(),
+        );
+        let (depth, st) = tension_line(dim, &ok, &p_mech, &p_mech_se);
+        let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
+        let sigma_energy =
+            largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
+        let (sigma_virial, sigma_virial_se) = largest_with(&drops, |d| d.sigma_virial)
+            .map_or((f64::NAN, f64::NAN), |d| {
+                (d.sigma_virial, d.sigma_virial_se)
+            });
+        Laplace {
+            sigma_energy,
+            sigma_virial,
+            sigma_virial_se,
+            drops,
+            sigma_mech: mech.slope / factor,
+            intercept_mech_pa: mech.intercept,
+            r2_mech: mech.r2,
+            sigma_mech_se: mech.slope_se / factor,
+            intercept_mech_se_pa: mech.intercept_se,
+            chi2_nu_mech: mech.chi2_nu,
+            sigma_eos: eos.slope / factor,
+            intercept_eos_pa: eos.intercept,
+            r2_eos: eos.r2,
+            sigma_eos_se: eos.slope_se / factor,
+            mech_st: LaplaceLine::of(&st, factor),
+            tension_depth_m: depth,
+            dx_m: base.dx(),
+            sigma_kb: kb,
+        }
+    }
 }
 
 /// The largest of the fitted `drops` whose `value` is a number.
@@ -611,6 +639,15 @@ fn kinetic_note(lap: &Laplace) -> String {
     format!("; its kinetic part ρ (v − v̄)²/D {lo:.1}–{hi:.1} Pa")
 }
 
+/// The smallest drop's Laplace jump (D − 1)|σ_mech|/R (Pa), the scale the mechanical line's
+/// intercept is judged against (issue's bar: below 10 % of it).
+pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
+    lap.drops
+        .iter()
+        .map(|d| (dim - 1) as f64 * lap.sigma_mech.abs() / d.radius_m)
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The Laplace check's rows: σ_eff from the mechanical and the EOS centre pressures against the
 /// mean-field σ, the mechanical fit's intercept against the smallest Laplace jump, σ_eff
 /// against water's.
@@ -717,14 +754,9 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             ),
         ));
     }
-    let smallest_jump = lap
-        .drops
-        .iter()
-        .map(|d| (dim - 1) as f64 * sigma.abs() / d.radius_m)
-        .fold(f64::INFINITY, f64::min);
     let mut c = Check::ratio(
         "intercept of the mechanical pressure fit / smallest Laplace jump",
-        lap.intercept_mech_pa / smallest_jump,
+        lap.intercept_mech_pa / smallest_jump(lap, dim),
         0.0,
         "",
         (0.0, 0.0),

@@ -23,6 +23,9 @@
 //!   covariance of density and pressure, about 15 Pa in the agitated 2D drops (finding 29).
 //!   Each drop's pressures are means over a time series with batch-mean standard errors,
 //!   propagated to the fit's slope and intercept ([`line_se`]).
+//!   With several jitter seeds ([`laplace_seeds`]) every route is judged over the seeds too,
+//!   its error the seeds' spread: one run's drops scatter about its line beyond their sampling
+//!   errors (finding 31).
 //! - **Pressure tensor** ([`drop_pressure_tensor`]): the same drops' ∫(P_N − P_T) dV over their
 //!   perimeter (area in 3D), the tension read at the surface: a second mechanical estimate;
 //!   and (D − 1)∫(P_N − P_T)/r dr outside R/2, the normal pressure there that mechanical
@@ -62,6 +65,7 @@ mod energy_budget;
 mod equilibrium;
 mod judge;
 mod laplace;
+mod laplace_seeds;
 mod mean_field;
 mod pressure_tensor;
 mod rayleigh;
@@ -75,6 +79,7 @@ pub use energy_budget::*;
 pub use equilibrium::*;
 pub use judge::*;
 pub use laplace::*;
+pub use laplace_seeds::*;
 pub use mean_field::*;
 pub use pressure_tensor::*;
 pub use rayleigh::*;
@@ -98,6 +103,10 @@ pub struct Plan {
     /// the free drops' time (s) after an agitated start; their pressures are the mean over
     /// its second half
     pub laplace_t: f64,
+    /// how many jitter seeds the free drops run at (the base's `scene.seed` and those after
+    /// it): with more than one, the Laplace rows are judged over the seeds too
+    /// ([`laplace_seeds`])
+    pub laplace_seeds: usize,
     pub rayleigh_mass: f64,
     pub rayleigh_relax: f64,
     pub rayleigh_obs: f64,
@@ -124,6 +133,7 @@ impl Plan {
                 laplace_masses: vec![5.0, 10.0, 20.0],
                 laplace_masses_as_run: None,
                 laplace_t: 0.01,
+                laplace_seeds: 1,
                 rayleigh_mass: 10.0,
                 rayleigh_relax: 0.01,
                 rayleigh_obs: 0.02,
@@ -138,6 +148,7 @@ impl Plan {
                 laplace_masses: vec![5.0, 10.0, 20.0, 40.0],
                 laplace_masses_as_run: None,
                 laplace_t: 0.03,
+                laplace_seeds: 1,
                 rayleigh_mass: 10.0,
                 rayleigh_relax: 0.02,
                 rayleigh_obs: 0.03,
@@ -166,7 +177,10 @@ pub fn laplace_masses(base: &Config, masses: &[f64]) -> Vec<f64> {
 pub struct Validation {
     pub dim: usize,
     pub checks: Vec<Check>,
+    /// the free drops of the plan's first seed (the base's)
     pub laplace: Laplace,
+    /// with several seeds, every seed's free drops and the routes over them
+    pub laplace_seeds: Option<LaplaceSeeds>,
     pub rayleigh: Option<Rayleigh>,
     pub equilibrium: Vec<Equilibrium>,
     /// each ratio's large-drop limit (with several equilibrium masses)
@@ -202,9 +216,10 @@ pub fn validate(
 ) -> Result<Validation, String> {
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
-    let lap = plan_laplace(base, plan, answers)?;
+    let (lap, seeds) = plan_laplace(base, plan, answers)?;
     let (sigma, other) = liquid_sigma(&lap);
     let mut checks = laplace_checks(&lap, dim);
+    checks.extend(seeds.iter().flat_map(laplace_seed_checks));
     // the drop relaxes past an agitated start (`sph.nu_start_until_s`) before the kick, and is
     // followed for three periods of the frequency the liquid's tension predicts
     let ray = one_kept(
@@ -260,6 +275,7 @@ pub fn validate(
         dim,
         checks,
         laplace: lap,
+        laplace_seeds: seeds,
         rayleigh: ray,
         equilibrium: eq,
         size_limits: limits,
@@ -268,22 +284,21 @@ pub fn validate(
 }
 
 /// The free drops of `plan` ([`laplace`]): they run past an agitated start, then the plan's
-/// time.
+/// time, at the plan's seeds ([`laplace_seeds`]); the first seed's, and all seeds' when there
+/// are several.
 fn plan_laplace(
     base: &Config,
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
-) -> Result<Laplace, String> {
+) -> Result<(Laplace, Option<LaplaceSeeds>), String> {
     let masses = match &plan.laplace_masses_as_run {
         Some(m) => m.clone(),
         None => laplace_masses(base, &plan.laplace_masses),
     };
-    laplace(
-        base,
-        &masses,
-        base.sph.nu_start_until_s + plan.laplace_t,
-        answers,
-    )
+    let t_end = base.sph.nu_start_until_s + plan.laplace_t;
+    let seeds = laplace_seeds(base, &masses, t_end, plan.laplace_seeds.max(1), answers)?;
+    let first = seeds.runs[0].clone();
+    Ok((first, (seeds.seeds.len() > 1).then_some(seeds)))
 }
 
 /// Only the Laplace rows of `plan` (`dropcal validate --laplace`): the free drops, the same
@@ -293,11 +308,14 @@ pub fn validate_laplace(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<Validation, String> {
-    let lap = plan_laplace(base, plan, answers)?;
+    let (lap, seeds) = plan_laplace(base, plan, answers)?;
+    let mut checks = laplace_checks(&lap, base.scene.dim);
+    checks.extend(seeds.iter().flat_map(laplace_seed_checks));
     Ok(Validation {
         dim: base.scene.dim,
-        checks: laplace_checks(&lap, base.scene.dim),
+        checks,
         laplace: lap,
+        laplace_seeds: seeds,
         rayleigh: None,
         equilibrium: Vec::new(),
         size_limits: Vec::new(),

@@ -444,6 +444,111 @@ fn validate_writes_its_table_and_rejects_bad_input() {
     std::fs::remove_dir_all(&out).ok();
 }
 
+/// The free drops at two seeds (`--seeds 2`): the first seed's drops are the record's
+/// `laplace`, the second's are the single run's at `scene.seed=2` (answered from the first
+/// job's answers: a drop started would panic), the rows over seeds judge the two seeds' mean
+/// with their spread, and `report --laplace-seeds` refits the same routes from the saved
+/// folder. Bad input is refused, saying why.
+#[test]
+fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
+    let two = crate::cli::tmp("laplace-seeds-two");
+    let base = [
+        "validate",
+        "--dim",
+        "2",
+        "--quick",
+        "--laplace",
+        "--laplace-masses",
+        "3,7",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--seeds", "2", "--out", two.to_str().unwrap()]);
+    let (code, stdout, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    let json = |dir: &std::path::Path, file: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(file)).unwrap()).unwrap()
+    };
+    let v = json(&two, "validation.json");
+    let seeds = &v["laplace_seeds"];
+    assert_eq!(seeds["seeds"], serde_json::json!([1, 2]));
+    assert_eq!(v["laplace"], seeds["runs"][0]);
+    let routes = seeds["routes"].as_array().unwrap();
+    assert_eq!(routes.len(), 6);
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    for r in routes {
+        let (a, b) = (f(&r["each"][0]), f(&r["each"][1]));
+        assert!(
+            a != b,
+            "{r}: the seeds' starts differ, so do their readings"
+        );
+        assert!((f(&r["mean"]) - (a + b) / 2.0).abs() < 1e-12, "{r}");
+        assert!(
+            (f(&r["sd"]) - (a - b).abs() / 2f64.sqrt()).abs() < 1e-12,
+            "{r}"
+        );
+    }
+    // what these drops read (R = 7.9 and 10.5Δx, 0.01 s after a jittered block start: a
+    // line through two noisy drops): against 1/R, 0.981 and 0.253 of the mean field
+    let mech = &routes[0];
+    for (k, want) in [0.981, 0.253].into_iter().enumerate() {
+        let got = f(&mech["each"][k]);
+        assert!((got - want).abs() < 0.005, "seed {}: {got}", k + 1);
+    }
+    let rows = |md: &str| -> Vec<String> {
+        md.lines()
+            .filter(|l| l.contains("mean over 2 seeds"))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(rows(&stdout).len(), 6, "{stdout}");
+    assert!(stdout.contains("## Each seed"), "{stdout}");
+    // the second seed alone, from the first job's answers: nothing runs
+    let one = crate::cli::tmp("laplace-seeds-one");
+    let answers = two.join("answers");
+    let mut single = base.to_vec();
+    single.extend([
+        "--set",
+        "scene.seed=2",
+        "--answers",
+        answers.to_str().unwrap(),
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    let (code, _, err) = crate::cli::dropcal_env(&single, &[("DROPCAL_PANIC_ON", "2D")]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(json(&one, "validation.json")["laplace"], seeds["runs"][1]);
+    assert!(json(&one, "validation.json")["laplace_seeds"].is_null());
+    // the saved folder refitted: the same routes, the same rows
+    let rep = crate::cli::tmp("laplace-seeds-report");
+    let report = |dirs: &str| {
+        crate::cli::dropcal(&[
+            "report",
+            "--laplace-seeds",
+            dirs,
+            "--out",
+            rep.to_str().unwrap(),
+        ])
+    };
+    let (code, _, err) = report(two.to_str().unwrap());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(json(&rep, "laplace-seeds.json")["routes"], seeds["routes"]);
+    let md = std::fs::read_to_string(rep.join("laplace-seeds.md")).unwrap();
+    assert_eq!(rows(&md), rows(&stdout));
+    // a seed twice, one seed, a folder that is none
+    let both = format!("{},{}", two.display(), one.display());
+    let (code, _, err) = report(&both);
+    assert!(code == 2 && err.contains("seed 2 was read before"), "{err}");
+    let (code, _, err) = report(one.to_str().unwrap());
+    assert!(code == 2 && err.contains("at least two seeds"), "{err}");
+    let (code, _, err) = report("no-such-folder");
+    assert!(code == 2 && err.contains("config.toml"), "{err}");
+    let (code, _, err) = crate::cli::dropcal(&["validate", "--laplace", "--seeds", "0"]);
+    assert!(code == 2 && err.contains("--seeds"), "{err}");
+    for d in [two, one, rep] {
+        std::fs::remove_dir_all(&d).ok();
+    }
+}
+
 /// The Rayleigh run's energy budget against the conservation law: a 2D drop cooled by a
 /// viscous start (ν = 1e-5 for 0.02 s) and kicked, followed for 3 periods with ν = 1e-9, keeps
 /// its total energy (kinetic + Tait + pair potential) to 0.4 % of the kick's energy

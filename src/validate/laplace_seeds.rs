@@ -1,0 +1,397 @@
+//! The Laplace rows over several jitter seeds: each seed's free drops give their own lines, and
+//! the seeds' mean and spread judge the 10 % bar. Within one run the drops scatter about a line
+//! 1.5–4× beyond their sampling errors (χ²_ν 2–17: each drop keeps a tension of its own over a
+//! run), so one run's slope is uncertain by ± 0.13–0.38 of the mean field where its sampling
+//! error says ± 0.06, and the seeds' lines spread as the widened errors say (docs/physics.md,
+//! finding 31). Independent seeds make the spread an error that needs no model of the drops.
+
+use super::*;
+
+/// The free drops of one plan at several jitter seeds, and every route's σ over them.
+#[derive(Clone, Debug, Serialize)]
+pub struct LaplaceSeeds {
+    pub dim: usize,
+    /// the jitter seeds (`scene.seed`), one run each
+    pub seeds: Vec<u64>,
+    /// each seed's drops and lines, in the order of `seeds`
+    pub runs: Vec<Laplace>,
+    /// each route over the seeds, in the order of [`ROUTES`]
+    pub routes: Vec<SeedSpread>,
+}
+
+/// One route's reading over the seeds, as a multiple of its reference.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeedSpread {
+    pub route: String,
+    /// each seed's reading (NaN where a run gave none), in the order of the seeds
+    pub each: Vec<f64>,
+    /// the mean of the seeds that gave a reading, their standard deviation and the mean's
+    /// standard error sd/√n; NaN without a reading, sd and se NaN with one
+    pub mean: f64,
+    pub sd: f64,
+    pub se: f64,
+    /// how many seeds gave a reading
+    pub n: usize,
+}
+
+/// A route: its name, its reading of one run as a multiple of its reference, and its band.
+pub struct Route {
+    pub name: &'static str,
+    pub read: fn(&Laplace, usize) -> f64,
+    pub band: (f64, f64),
+}
+
+/// The routes read over the seeds: the three Laplace lines and the two surface routes against
+/// the mean-field σ (the issue's 10 %), and the mechanical line's intercept against the
+/// smallest Laplace jump (below 10 % of it).
+pub const ROUTES: [Route; 6] = [
+    Route {
+        name: "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
+        read: |l, _| l.sigma_mech / l.sigma_kb,
+        band: (0.9, 1.1),
+    },
+    Route {
+        name: "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
+        read: |l, _| l.mech_st.sigma / l.sigma_kb,
+        band: (0.9, 1.1),
+    },
+    Route {
+        name: "σ_eff from the EOS centre pressure / mean-field σ",
+        read: |l, _| l.sigma_eos / l.sigma_kb,
+        band: (0.9, 1.1),
+    },
+    Route {
+        name: "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
+        read: |l, _| l.sigma_energy / l.sigma_kb,
+        band: (0.9, 1.1),
+    },
+    Route {
+        name: "σ_eff from the pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
+        read: |l, _| l.sigma_virial / l.sigma_kb,
+        band: (0.9, 1.1),
+    },
+    Route {
+        name: "intercept of the mechanical pressure fit / smallest Laplace jump",
+        read: |l, dim| l.intercept_mech_pa / smallest_jump(l, dim),
+        band: (-0.1, 0.1),
+    },
+];
+
+/// The mean, standard deviation and standard error of the finite values of `each`.
+pub fn seed_spread(route: &str, each: Vec<f64>) -> SeedSpread {
+    let read = each.iter().copied().filter(|v| v.is_finite());
+    let n = read.clone().count();
+    let (mean, sd) = match crate::stats::mean_and_variance(read) {
+        Some((m, _)) if n == 1 => (m, f64::NAN),
+        Some((m, var)) => (m, var.sqrt()),
+        None => (f64::NAN, f64::NAN),
+    };
+    SeedSpread {
+        route: route.into(),
+        each,
+        mean,
+        sd,
+        se: sd / (n as f64).sqrt(),
+        n,
+    }
+}
+
+impl LaplaceSeeds {
+    /// Every route of [`ROUTES`] over the runs `runs` of the jitter seeds `seeds`.
+    pub fn of_runs(dim: usize, seeds: Vec<u64>, runs: Vec<Laplace>) -> Self {
+        let routes = ROUTES
+            .iter()
+            .map(|r| seed_spread(r.name, runs.iter().map(|l| (r.read)(l, dim)).collect()))
+            .collect();
+        LaplaceSeeds {
+            dim,
+            seeds,
+            runs,
+            routes,
+        }
+    }
+}
+
+/// The free drops of `masses` (mg) over `t_end` (s) at `n_seeds` jitter seeds, `base`'s
+/// `scene.seed` and those after it, all drops of all seeds in one parallel batch, kept in
+/// `answers` as each finishes ([`free_drops`]).
+pub fn laplace_seeds(
+    base: &Config,
+    masses: &[f64],
+    t_end: f64,
+    n_seeds: usize,
+    answers: Option<&crate::farm::Answers>,
+) -> Result<LaplaceSeeds, String> {
+    let seeds: Vec<u64> = (0..n_seeds as u64).map(|k| base.scene.seed + k).collect();
+    let bases: Vec<Config> = seeds
+        .iter()
+        .map(|&s| {
+            let mut c = base.clone();
+            c.scene.seed = s;
+            c
+        })
+        .collect();
+    let runs = free_drops(&bases, masses, t_end, answers)?
+        .into_iter()
+        .zip(&bases)
+        .map(|(drops, b)| Laplace::of_drops(drops, b))
+        .collect();
+    Ok(LaplaceSeeds::of_runs(base.scene.dim, seeds, runs))
+}
+
+/// The Laplace rows of saved `validate --laplace` folders of one parameter set at different
+/// seeds (each with its `config.toml` and `validation.json`), the lines refitted from the saved
+/// drops ([`Laplace::of_drops`]), so folders of older builds read as the current one would.
+/// A folder of a validation at several seeds gives each of them. Folders of different
+/// parameter sets (other than `scene.seed`), of different drop masses or of a seed read before
+/// are an error naming the folder, as are fewer than two seeds.
+pub fn laplace_seeds_of_folders(dirs: &[std::path::PathBuf]) -> Result<LaplaceSeeds, String> {
+    let mut first: Option<(String, Vec<f64>)> = None;
+    let (mut seeds, mut runs, mut dim) = (Vec::new(), Vec::new(), 0);
+    for dir in dirs {
+        let (cfg, each) = saved_drops(dir)?;
+        for (seed, drops) in each {
+            let mut unseeded = cfg.clone();
+            unseeded.scene.seed = 0;
+            let key = (
+                unseeded.to_toml(),
+                drops.iter().map(|d| d.mass_mg).collect(),
+            );
+            let (toml, masses) = first.get_or_insert_with(|| key.clone());
+            let other = if *masses != key.1 {
+                Some(format!("other drop masses ({:?} mg)", key.1))
+            } else if *toml != key.0 {
+                Some(
+                    "another parameter set (its config.toml differs in more than scene.seed)"
+                        .into(),
+                )
+            } else {
+                None
+            };
+            if let Some(why) = other {
+                return Err(format!(
+                    "{}: {why} than {}",
+                    dir.display(),
+                    dirs[0].display()
+                ));
+            }
+            if seeds.contains(&seed) {
+                return Err(format!("{}: seed {seed} was read before", dir.display()));
+            }
+            let mut at_seed = cfg.clone();
+            at_seed.scene.seed = seed;
+            seeds.push(seed);
+            dim = cfg.scene.dim;
+            runs.push(Laplace::of_drops(drops, &at_seed));
+        }
+    }
+    if seeds.len() < 2 {
+        return Err("the Laplace rows over seeds need the free drops of at least two seeds".into());
+    }
+    Ok(LaplaceSeeds::of_runs(dim, seeds, runs))
+}
+
+/// Each seed's free drops, with its seed.
+type SeedDrops = Vec<(u64, Vec<FreeDrop>)>;
+
+/// A saved validation folder's parameter set and its free drops, each seed's: the first seed's
+/// (`laplace`), or every seed's where it ran several (`laplace_seeds`).
+fn saved_drops(dir: &std::path::Path) -> Result<(Config, SeedDrops), String> {
+    #[derive(Deserialize)]
+    struct Saved {
+        laplace: SavedDrops,
+        #[serde(default)]
+        laplace_seeds: Option<SavedSeeds>,
+    }
+    #[derive(Deserialize)]
+    struct SavedDrops {
+        drops: Vec<FreeDrop>,
+    }
+    #[derive(Deserialize)]
+    struct SavedSeeds {
+        seeds: Vec<u64>,
+        runs: Vec<SavedDrops>,
+    }
+    let read = |name: &str| {
+        let path = dir.join(name);
+        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    let cfg = Config::from_toml_text(&read("config.toml")?)
+        .map_err(|e| format!("{}: {e}", dir.join("config.toml").display()))?;
+    let saved: Saved = serde_json::from_str(&read("validation.json")?).map_err(|e| {
+        format!(
+            "{}: not a validation with free drops ({e})",
+            dir.join("validation.json").display()
+        )
+    })?;
+    let each = match saved.laplace_seeds {
+        Some(s) => s
+            .seeds
+            .into_iter()
+            .zip(s.runs.into_iter().map(|r| r.drops))
+            .collect(),
+        None => vec![(cfg.scene.seed, saved.laplace.drops)],
+    };
+    Ok((cfg, each))
+}
+
+/// `dropcal report --laplace-seeds`: the Laplace rows over the saved folders `dirs`
+/// ([`laplace_seeds_of_folders`]) written into `out` as laplace-seeds.md (the rows and each
+/// seed), .csv (the rows) and .json (the record), each atomically; returns the Markdown's path.
+pub fn write_laplace_seeds(
+    out: &std::path::Path,
+    dirs: &[std::path::PathBuf],
+) -> Result<std::path::PathBuf, String> {
+    let seeds = laplace_seeds_of_folders(dirs)?;
+    let checks = laplace_seed_checks(&seeds);
+    let from: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    let md = format!(
+        "{}\nFrom: {}\n",
+        laplace_seeds_markdown(&seeds, &checks),
+        from.join(", ")
+    );
+    let json = serde_json::to_string_pretty(&seeds).expect("serialises");
+    let files: [(&str, &[u8]); 3] = [
+        ("laplace-seeds.md", md.as_bytes()),
+        ("laplace-seeds.csv", &csv(&checks)),
+        ("laplace-seeds.json", json.as_bytes()),
+    ];
+    let io = |e: std::io::Error| format!("{}: {e}", out.display());
+    std::fs::create_dir_all(out).map_err(io)?;
+    for (name, bytes) in files {
+        crate::output::write_atomic(&out.join(name), bytes).map_err(io)?;
+    }
+    Ok(out.join("laplace-seeds.md"))
+}
+
+/// Where the seeds put a route's mean against its band `(lo, hi)`: more than two standard
+/// errors inside, more than two outside, or within two of an edge, where these seeds cannot
+/// tell on which side the route lies.
+pub fn seed_decision(s: &SeedSpread, (lo, hi): (f64, f64)) -> &'static str {
+    let (a, b) = (s.mean - 2.0 * s.se, s.mean + 2.0 * s.se);
+    if !(a.is_finite() && b.is_finite()) {
+        "no spread to decide by"
+    } else if a > lo && b < hi {
+        "inside the band"
+    } else if b < lo || a > hi {
+        "outside the band"
+    } else {
+        "across an edge of the band: these seeds do not decide it"
+    }
+}
+
+/// The rows of the seeds' means: each route's mean against its reference (the mean-field σ,
+/// or 0 for the intercept), passing when the mean lies in the route's band; the note gives
+/// each seed's reading, the spread and where the mean's ± 2 se lies against the band.
+pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
+    let kb = s.runs.first().map_or(f64::NAN, |l| l.sigma_kb);
+    ROUTES
+        .iter()
+        .zip(&s.routes)
+        .map(|(r, sp)| {
+            let each: Vec<String> = s
+                .seeds
+                .iter()
+                .zip(&sp.each)
+                .map(|(seed, v)| format!("{seed}: {v:.3}"))
+                .collect();
+            let note = format!(
+                "{} of {} seeds read (seed: reading {}); sd {:.4}, ± {:.4} the mean's standard error (sd/√n); the mean ± 2 se, {:.3} to {:.3}, lies {}",
+                sp.n,
+                s.seeds.len(),
+                each.join(", "),
+                sp.sd,
+                sp.se,
+                sp.mean - 2.0 * sp.se,
+                sp.mean + 2.0 * sp.se,
+                seed_decision(sp, r.band)
+            );
+            let name = format!("{}, mean over {} seeds", r.name, s.seeds.len());
+            if r.band.0 < 0.0 {
+                let mut c = Check::ratio(name, sp.mean, 0.0, "", r.band, note);
+                c.ratio = f64::NAN;
+                c.verdict = Verdict::judge(
+                    sp.mean
+                        .is_finite()
+                        .then(|| (r.band.0..=r.band.1).contains(&sp.mean)),
+                );
+                c
+            } else {
+                Check::ratio(name, sp.mean * kb, kb, "N/m", r.band, note)
+            }
+        })
+        .collect()
+}
+
+/// The seeds as a Markdown document: the rows of their means, then [`seeds_table`].
+pub fn laplace_seeds_markdown(s: &LaplaceSeeds, checks: &[Check]) -> String {
+    format!(
+        "# The Laplace rows over {} jitter seeds, {}D\n\nEach seed's free drops give their own lines; the rows judge the seeds' mean, its error the seeds' spread (docs/physics.md, finding 31). The mean-field σ is {:.4} N/m.\n\n{}\n{}",
+        s.seeds.len(),
+        s.dim,
+        s.runs.first().map_or(f64::NAN, |l| l.sigma_kb),
+        markdown(checks),
+        seeds_table(s)
+    )
+}
+
+/// One line per seed with its routes, δ and the mechanical line's χ²_ν.
+pub fn seeds_table(s: &LaplaceSeeds) -> String {
+    let mut t = String::from(
+        "## Each seed\n\nσ as multiples of the mean field; δ the drops' mean R − r_t in Δx; χ²_ν the drops' scatter about the line against 1/R.\n\n| seed | vs 1/R | vs 1/(R − δ) | EOS | σ_E | σ_V | intercept / smallest jump | δ (Δx) | χ²_ν |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (k, (seed, l)) in s.seeds.iter().zip(&s.runs).enumerate() {
+        let r: Vec<String> = s
+            .routes
+            .iter()
+            .map(|sp| format!("{:.3}", sp.each[k]))
+            .collect();
+        t += &format!(
+            "| {seed} | {} | {:.2} | {:.1} |\n",
+            r.join(" | "),
+            l.tension_depth_m / l.dx_m,
+            l.chi2_nu_mech
+        );
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three readings 1.0, 1.2, 1.4: mean 1.2, sd 0.2, se 0.2/√3; a NaN seed is left out of
+    /// the mean and counted out of n; one reading has no spread.
+    #[test]
+    fn the_seed_spread_follows_its_formulas() {
+        let s = seed_spread("r", vec![1.0, 1.2, f64::NAN, 1.4]);
+        assert_eq!(s.n, 3);
+        assert!((s.mean - 1.2).abs() < 1e-12);
+        assert!((s.sd - 0.2).abs() < 1e-12);
+        assert!((s.se - 0.2 / 3f64.sqrt()).abs() < 1e-12);
+        let one = seed_spread("r", vec![0.9]);
+        assert_eq!((one.n, one.mean), (1, 0.9));
+        assert!(one.sd.is_nan() && one.se.is_nan());
+        assert!(seed_spread("r", vec![f64::NAN]).mean.is_nan());
+    }
+
+    /// The band is decided only where the mean's ± 2 se clears its edge.
+    #[test]
+    fn the_seeds_decide_the_band_only_beyond_two_errors() {
+        let at = |mean: f64, se: f64| SeedSpread {
+            route: String::new(),
+            each: Vec::new(),
+            mean,
+            sd: se,
+            se,
+            n: 2,
+        };
+        let band = (0.9, 1.1);
+        assert!(seed_decision(&at(1.0, 0.04), band).starts_with("inside"));
+        assert!(seed_decision(&at(1.0, 0.06), band).starts_with("across"));
+        assert!(seed_decision(&at(1.25, 0.07), band).starts_with("outside"));
+        assert!(seed_decision(&at(0.7, 0.09), band).starts_with("outside"));
+        assert!(seed_decision(&at(1.15, 0.03), band).starts_with("across"));
+        assert!(seed_decision(&at(1.0, f64::NAN), band).starts_with("no spread"));
+    }
+}
