@@ -39,41 +39,51 @@ pub struct Route {
     pub name: &'static str,
     pub read: fn(&Laplace, usize) -> f64,
     pub band: (f64, f64),
+    /// a tension, whose reference is the mean-field σ (else a bare ratio whose reference is 0)
+    pub tension: bool,
+}
+
+impl Route {
+    /// A tension route: read as a multiple of the mean-field σ, judged within 10 % of it.
+    const fn tension(name: &'static str, read: fn(&Laplace, usize) -> f64) -> Self {
+        Route {
+            name,
+            read,
+            band: (0.9, 1.1),
+            tension: true,
+        }
+    }
 }
 
 /// The routes read over the seeds: the three Laplace lines and the two surface routes against
 /// the mean-field σ (the 10 %), and the mechanical line's intercept against the
 /// smallest Laplace jump (below 10 % of it).
 pub const ROUTES: [Route; 6] = [
-    Route {
-        name: "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
-        read: |l, _| l.sigma_mech / l.sigma_kb,
-        band: (0.9, 1.1),
-    },
-    Route {
-        name: "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
-        read: |l, _| l.mech_st.sigma / l.sigma_kb,
-        band: (0.9, 1.1),
-    },
-    Route {
-        name: "σ_eff from the EOS centre pressure / mean-field σ",
-        read: |l, _| l.sigma_eos / l.sigma_kb,
-        band: (0.9, 1.1),
-    },
-    Route {
-        name: "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
-        read: |l, _| l.sigma_energy / l.sigma_kb,
-        band: (0.9, 1.1),
-    },
-    Route {
-        name: "σ_eff from the pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
-        read: |l, _| l.sigma_virial / l.sigma_kb,
-        band: (0.9, 1.1),
-    },
+    Route::tension(
+        "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
+        |l, _| l.sigma_mech / l.sigma_kb,
+    ),
+    Route::tension(
+        "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
+        |l, _| l.mech_st.sigma / l.sigma_kb,
+    ),
+    Route::tension(
+        "σ_eff from the EOS centre pressure / mean-field σ",
+        |l, _| l.sigma_eos / l.sigma_kb,
+    ),
+    Route::tension(
+        "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
+        |l, _| l.sigma_energy / l.sigma_kb,
+    ),
+    Route::tension(
+        "σ_eff from the pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
+        |l, _| l.sigma_virial / l.sigma_kb,
+    ),
     Route {
         name: "intercept of the mechanical pressure fit / smallest Laplace jump",
         read: |l, dim| l.intercept_mech_pa / smallest_jump(l, dim),
         band: (-0.1, 0.1),
+        tension: false,
     },
 ];
 
@@ -307,7 +317,9 @@ pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
                 seed_decision(sp, r.band)
             );
             let name = format!("{}, mean over {} seeds", r.name, s.seeds.len());
-            if r.band.0 < 0.0 {
+            if r.tension {
+                Check::ratio(name, sp.mean * kb, kb, "N/m", r.band, note)
+            } else {
                 let mut c = Check::ratio(name, sp.mean, 0.0, "", r.band, note);
                 c.ratio = f64::NAN;
                 c.verdict = Verdict::judge(
@@ -316,8 +328,6 @@ pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
                         .then(|| (r.band.0..=r.band.1).contains(&sp.mean)),
                 );
                 c
-            } else {
-                Check::ratio(name, sp.mean * kb, kb, "N/m", r.band, note)
             }
         })
         .collect()
