@@ -351,23 +351,13 @@ impl crate::farm::Work for FreeDropTask {
 #[derive(Clone, Debug, Serialize)]
 pub struct Laplace {
     pub drops: Vec<FreeDrop>,
-    /// σ from the mechanical pressure's slope (N/m), its intercept (Pa) and r²
-    pub sigma_mech: f64,
-    pub intercept_mech_pa: f64,
-    pub r2_mech: f64,
-    /// the standard errors of σ_mech (N/m) and of the intercept (Pa) from the drops' sampling
-    /// errors ([`line_se`])
-    pub sigma_mech_se: f64,
-    pub intercept_mech_se_pa: f64,
-    /// the mechanical line's reduced χ² over the drops ([`LineFit::chi2_nu`]): how far the
-    /// drops scatter about it beyond their sampling errors (each drop keeps a tension of its
-    /// own over a run; docs/physics.md, finding 31)
-    pub chi2_nu_mech: f64,
-    /// the same from the EOS pressure
-    pub sigma_eos: f64,
-    pub intercept_eos_pa: f64,
-    pub r2_eos: f64,
-    pub sigma_eos_se: f64,
+    /// the mechanical centre pressures against 1/R: σ_mech, its intercept (which should
+    /// vanish), their errors from the drops' sampling errors ([`line_se`]) and the drops'
+    /// scatter about the line ([`LineFit::chi2_nu`]; each drop keeps a tension of its own over a
+    /// run; docs/physics.md, finding 31)
+    pub mech: LaplaceLine,
+    /// the same from the EOS pressure (its intercept the bulk's cohesive compression)
+    pub eos: LaplaceLine,
     /// the same mechanical pressures against the surface of tension, 1/(R − δ) with
     /// δ = `tension_depth_m` ([`tension_line`]); NaN where no drop has a tension radius
     pub mech_st: LaplaceLine,
@@ -493,16 +483,8 @@ impl Laplace {
             sigma_virial,
             sigma_virial_se,
             drops,
-            sigma_mech: mech.slope / factor,
-            intercept_mech_pa: mech.intercept,
-            r2_mech: mech.r2,
-            sigma_mech_se: mech.slope_se / factor,
-            intercept_mech_se_pa: mech.intercept_se,
-            chi2_nu_mech: mech.chi2_nu,
-            sigma_eos: eos.slope / factor,
-            intercept_eos_pa: eos.intercept,
-            r2_eos: eos.r2,
-            sigma_eos_se: eos.slope_se / factor,
+            mech: LaplaceLine::of(&mech, factor),
+            eos: LaplaceLine::of(&eos, factor),
             mech_st: LaplaceLine::of(&st, factor),
             tension_depth_m: depth,
             dx_m: base.dx(),
@@ -644,7 +626,7 @@ fn kinetic_note(lap: &Laplace) -> String {
 pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
     lap.drops
         .iter()
-        .map(|d| (dim - 1) as f64 * lap.sigma_mech.abs() / d.radius_m)
+        .map(|d| (dim - 1) as f64 * lap.mech.sigma.abs() / d.radius_m)
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -653,7 +635,7 @@ pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
 /// against water's.
 pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     let mut checks = Vec::new();
-    let sigma = lap.sigma_mech;
+    let sigma = lap.mech.sigma;
     checks.push(Check::ratio(
         "σ_eff from the mechanical centre pressure (Laplace fit) / mean-field σ",
         sigma,
@@ -664,9 +646,9 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}{}",
             lap.drops.iter().filter(|d| d.fitted()).count(),
             lap.drops.len(),
-            lap.r2_mech,
-            lap.sigma_mech_se,
-            scatter_note(lap.chi2_nu_mech, lap.sigma_mech_se, 4, "N/m"),
+            lap.mech.r2,
+            lap.mech.sigma_se,
+            scatter_note(lap.mech.chi2_nu, lap.mech.sigma_se, 4, "N/m"),
             kinetic_note(lap)
         ),
     ));
@@ -693,13 +675,13 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     }
     checks.push(Check::ratio(
         "σ_eff from the EOS centre pressure / mean-field σ",
-        lap.sigma_eos,
+        lap.eos.sigma,
         lap.sigma_kb,
         "N/m",
         (0.9, 1.1),
         format!(
             "r² = {:.3}; ± {:.4} N/m from the drops' sampling errors; intercept {:.1} Pa (the bulk's cohesive compression)",
-            lap.r2_eos, lap.sigma_eos_se, lap.intercept_eos_pa
+            lap.eos.r2, lap.eos.sigma_se, lap.eos.intercept_pa
         ),
     ));
     checks.push(Check::ratio(
@@ -756,15 +738,15 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     }
     let mut c = Check::ratio(
         "intercept of the mechanical pressure fit / smallest Laplace jump",
-        lap.intercept_mech_pa / smallest_jump(lap, dim),
+        lap.mech.intercept_pa / smallest_jump(lap, dim),
         0.0,
         "",
         (0.0, 0.0),
         format!(
             "{:.1} ± {:.1} Pa (the drops' sampling errors){}; should vanish: no pressure outside a drop",
-            lap.intercept_mech_pa,
-            lap.intercept_mech_se_pa,
-            scatter_note(lap.chi2_nu_mech, lap.intercept_mech_se_pa, 1, "Pa")
+            lap.mech.intercept_pa,
+            lap.mech.intercept_se_pa,
+            scatter_note(lap.mech.chi2_nu, lap.mech.intercept_se_pa, 1, "Pa")
         ),
     );
     c.ratio = f64::NAN;

@@ -6,6 +6,7 @@
 //! finding 31). Independent seeds make the spread an error that needs no model of the drops.
 
 use super::*;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// The free drops of one plan at several jitter seeds, and every route's σ over them.
 #[derive(Clone, Debug, Serialize)]
@@ -32,6 +33,11 @@ pub struct SeedSpread {
     pub se: f64,
     /// how many seeds gave a reading
     pub n: usize,
+    /// the mean ± t·se, t Student's 97.5 % quantile for n − 1 degrees of freedom
+    /// ([`student_interval`]; 4.30 for three seeds, 2.26 for ten): the 95 % interval if the
+    /// seeds' readings scatter normally, which is not measured here; NaN with fewer than two
+    pub lo: f64,
+    pub hi: f64,
 }
 
 /// A route: its name, its reading of one run as a multiple of its reference, and its band.
@@ -61,7 +67,7 @@ impl Route {
 pub const ROUTES: [Route; 6] = [
     Route::tension(
         "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
-        |l, _| l.sigma_mech / l.sigma_kb,
+        |l, _| l.mech.sigma / l.sigma_kb,
     ),
     Route::tension(
         "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
@@ -69,7 +75,7 @@ pub const ROUTES: [Route; 6] = [
     ),
     Route::tension(
         "σ_eff from the EOS centre pressure / mean-field σ",
-        |l, _| l.sigma_eos / l.sigma_kb,
+        |l, _| l.eos.sigma / l.sigma_kb,
     ),
     Route::tension(
         "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
@@ -81,7 +87,7 @@ pub const ROUTES: [Route; 6] = [
     ),
     Route {
         name: "intercept of the mechanical pressure fit / smallest Laplace jump",
-        read: |l, dim| l.intercept_mech_pa / smallest_jump(l, dim),
+        read: |l, dim| l.mech.intercept_pa / smallest_jump(l, dim),
         band: (-0.1, 0.1),
         tension: false,
     },
@@ -96,14 +102,28 @@ pub fn seed_spread(route: &str, each: Vec<f64>) -> SeedSpread {
         Some((m, var)) => (m, var.sqrt()),
         None => (f64::NAN, f64::NAN),
     };
+    let se = sd / (n as f64).sqrt();
+    let (lo, hi) = student_interval(mean, se, n);
     SeedSpread {
         route: route.into(),
         each,
         mean,
         sd,
-        se: sd / (n as f64).sqrt(),
+        se,
         n,
+        lo,
+        hi,
     }
+}
+
+/// `mean` ± t·`se`, t the 97.5 % quantile of Student's t for `n` − 1 degrees of freedom: with
+/// few seeds their sd is itself uncertain, and the interval widens for it. NaN below two.
+pub fn student_interval(mean: f64, se: f64, n: usize) -> (f64, f64) {
+    let t = StudentsT::new(0.0, 1.0, n as f64 - 1.0)
+        .ok()
+        .filter(|_| n >= 2)
+        .map_or(f64::NAN, |t| t.inverse_cdf(0.975));
+    (mean - t * se, mean + t * se)
 }
 
 impl LaplaceSeeds {
@@ -274,16 +294,14 @@ pub fn write_laplace_seeds(
     Ok(out.join("laplace-seeds.md"))
 }
 
-/// Where the seeds put a route's mean against its band `(lo, hi)`: more than two standard
-/// errors inside, more than two outside, or within two of an edge, where these seeds cannot
-/// tell on which side the route lies.
-pub fn seed_decision(s: &SeedSpread, (lo, hi): (f64, f64)) -> &'static str {
-    let (a, b) = (s.mean - 2.0 * s.se, s.mean + 2.0 * s.se);
-    if !(a.is_finite() && b.is_finite()) {
+/// Where the seeds' interval `(lo, hi)` of a route's mean lies against its band: inside,
+/// outside, or across an edge, where these seeds cannot tell on which side the route lies.
+pub fn seed_decision((lo, hi): (f64, f64), band: (f64, f64)) -> &'static str {
+    if !(lo.is_finite() && hi.is_finite()) {
         "no spread to decide by"
-    } else if a > lo && b < hi {
+    } else if lo > band.0 && hi < band.1 {
         "inside the band"
-    } else if b < lo || a > hi {
+    } else if hi < band.0 || lo > band.1 {
         "outside the band"
     } else {
         "across an edge of the band: these seeds do not decide it"
@@ -292,7 +310,8 @@ pub fn seed_decision(s: &SeedSpread, (lo, hi): (f64, f64)) -> &'static str {
 
 /// The rows of the seeds' means: each route's mean against its reference (the mean-field σ,
 /// or 0 for the intercept), passing when the mean lies in the route's band; the note gives
-/// each seed's reading, the spread and where the mean's ± 2 se lies against the band.
+/// each seed's reading, the spread and where the mean's Student interval lies against the
+/// band.
 pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
     let kb = s.runs.first().map_or(f64::NAN, |l| l.sigma_kb);
     ROUTES
@@ -306,15 +325,15 @@ pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
                 .map(|(seed, v)| format!("{seed}: {v:.3}"))
                 .collect();
             let note = format!(
-                "{} of {} seeds read (seed: reading {}); sd {:.4}, ± {:.4} the mean's standard error (sd/√n); the mean ± 2 se, {:.3} to {:.3}, lies {}",
+                "{} of {} seeds read (seed: reading {}); sd {:.4}, ± {:.4} the mean's standard error (sd/√n); the mean's Student 95 % interval, {:.3} to {:.3}, lies {}",
                 sp.n,
                 s.seeds.len(),
                 each.join(", "),
                 sp.sd,
                 sp.se,
-                sp.mean - 2.0 * sp.se,
-                sp.mean + 2.0 * sp.se,
-                seed_decision(sp, r.band)
+                sp.lo,
+                sp.hi,
+                seed_decision((sp.lo, sp.hi), r.band)
             );
             let name = format!("{}, mean over {} seeds", r.name, s.seeds.len());
             if r.tension {
@@ -360,7 +379,7 @@ pub fn seeds_table(s: &LaplaceSeeds) -> String {
             "| {seed} | {} | {:.2} | {:.1} |\n",
             r.join(" | "),
             l.tension_depth_m / l.dx_m,
-            l.chi2_nu_mech
+            l.mech.chi2_nu
         );
     }
     t
@@ -385,23 +404,31 @@ mod tests {
         assert!(seed_spread("r", vec![f64::NAN]).mean.is_nan());
     }
 
-    /// The band is decided only where the mean's ± 2 se clears its edge.
+    /// Student's interval: t = 4.303 for three seeds, 2.262 for ten; none for one.
     #[test]
-    fn the_seeds_decide_the_band_only_beyond_two_errors() {
-        let at = |mean: f64, se: f64| SeedSpread {
-            route: String::new(),
-            each: Vec::new(),
-            mean,
-            sd: se,
-            se,
-            n: 2,
-        };
+    fn the_seeds_interval_is_students() {
+        let (lo, hi) = student_interval(1.2, 0.1, 3);
+        assert!((hi - 1.2 - 0.4303).abs() < 1e-4 && (1.2 - lo - 0.4303).abs() < 1e-4);
+        let (lo, hi) = student_interval(1.0, 0.1, 10);
+        assert!((hi - lo - 2.0 * 0.2262).abs() < 1e-4, "{lo} {hi}");
+        assert!(student_interval(1.0, 0.1, 1).0.is_nan());
+        let s = seed_spread("r", vec![1.0, 1.2, 1.4]);
+        assert!(
+            (s.hi - 1.2 - 4.3027 * 0.2 / 3f64.sqrt()).abs() < 1e-3,
+            "{}",
+            s.hi
+        );
+    }
+
+    /// The band is decided only where the interval clears its edge.
+    #[test]
+    fn the_seeds_decide_the_band_only_where_their_interval_clears_it() {
         let band = (0.9, 1.1);
-        assert!(seed_decision(&at(1.0, 0.04), band).starts_with("inside"));
-        assert!(seed_decision(&at(1.0, 0.06), band).starts_with("across"));
-        assert!(seed_decision(&at(1.25, 0.07), band).starts_with("outside"));
-        assert!(seed_decision(&at(0.7, 0.09), band).starts_with("outside"));
-        assert!(seed_decision(&at(1.15, 0.03), band).starts_with("across"));
-        assert!(seed_decision(&at(1.0, f64::NAN), band).starts_with("no spread"));
+        assert!(seed_decision((0.95, 1.05), band).starts_with("inside"));
+        assert!(seed_decision((0.85, 1.05), band).starts_with("across"));
+        assert!(seed_decision((1.12, 1.3), band).starts_with("outside"));
+        assert!(seed_decision((0.5, 0.8), band).starts_with("outside"));
+        assert!(seed_decision((1.05, 1.2), band).starts_with("across"));
+        assert!(seed_decision((f64::NAN, f64::NAN), band).starts_with("no spread"));
     }
 }

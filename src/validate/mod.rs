@@ -200,9 +200,9 @@ pub const WATER_SIGMA: f64 = 0.072;
 /// skin's compression (r² 0.53–0.59 on the 3D wider-support bases).
 pub fn liquid_sigma(lap: &Laplace) -> ((f64, &'static str), Option<(f64, &'static str)>) {
     if lap.sigma_energy.is_finite() && lap.sigma_energy > 0.0 {
-        ((lap.sigma_energy, "σ_E"), Some((lap.sigma_mech, "σ_mech")))
+        ((lap.sigma_energy, "σ_E"), Some((lap.mech.sigma, "σ_mech")))
     } else {
-        ((lap.sigma_mech, "σ_mech"), None)
+        ((lap.mech.sigma, "σ_mech"), None)
     }
 }
 

@@ -24,7 +24,7 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
     assert!(l.drops.iter().all(|d| d.stable));
     // smaller drops, higher pressure
     assert!(l.drops[0].p_mech_pa > l.drops[2].p_mech_pa);
-    for s in [l.sigma_mech, l.sigma_eos] {
+    for s in [l.mech.sigma, l.eos.sigma] {
         assert!(
             (0.6..1.4).contains(&(s / l.sigma_kb)),
             "σ = {s} vs mean field {}",
@@ -100,10 +100,10 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
             "{d:?}"
         );
     }
-    assert!(l.sigma_mech_se > 0.0 && l.sigma_mech_se.is_finite());
+    assert!(l.mech.sigma_se > 0.0 && l.mech.sigma_se.is_finite());
     // the three cold drops lie off their line by √49 = 7 of their sampling errors (measured
     // χ²_ν 49.2): each drop keeps a pressure of its own that the samples do not average out
-    assert!((l.chi2_nu_mech - 49.2).abs() < 2.0, "{}", l.chi2_nu_mech);
+    assert!((l.mech.chi2_nu - 49.2).abs() < 2.0, "{}", l.mech.chi2_nu);
     let broken = hand_3d(&["surface.s_ff=0.0"]);
     let b = validate::laplace(&broken, &[5.0, 10.0, 20.0], 0.01, None).unwrap();
     eprintln!("{b:#?}");
@@ -120,10 +120,10 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         b.sigma_virial
     );
     assert!(
-        b.sigma_mech.abs() < 0.2 * l.sigma_mech,
+        b.mech.sigma.abs() < 0.2 * l.mech.sigma,
         "without cohesion σ_eff = {} (with: {})",
-        b.sigma_mech,
-        l.sigma_mech
+        b.mech.sigma,
+        l.mech.sigma
     );
 }
 
