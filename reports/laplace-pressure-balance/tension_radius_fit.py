@@ -13,6 +13,11 @@ each drop's P_mech r_t / (D - 1) over the mean field.
     python3 tension_radius_fit.py D SIGMA_KB DX FILE...
     python3 tension_radius_fit.py 2 0.0720 9.88e-5 2d-seed*/validation.md
     python3 tension_radius_fit.py 3 0.0841 1.97e-4 3d-seed1/validation.md
+    python3 tension_radius_fit.py --skip 1 3 0.0841 1.97e-4 3d-seed?/validation.md
+
+`--skip K` leaves out each table's K smallest drops (the 3D plan's 16.875 mg drop is out of
+mechanical balance at every seed; finding 31), and then prints the seeds' mean and sd of each
+line's slope.
 """
 import sys
 
@@ -49,9 +54,14 @@ def chi2_nu(x, y, se, slope, intercept):
     return r / (len(x) - 2)
 
 
-dim, kb, dx = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
-for path in sys.argv[4:]:
-    d = drops(path)
+args = sys.argv[1:]
+skip = 0
+if args[0] == "--skip":
+    skip, args = int(args[1]), args[2:]
+dim, kb, dx = int(args[0]), float(args[1]), float(args[2])
+slopes = ([], [], [])
+for path in args[3:]:
+    d = sorted(drops(path))[skip:]
     r_t = [r * ((dim - 1) * sv / (r * pn)) ** (1 / dim) for r, _, _, pn, sv in d]
     p, se = [x[1] for x in d], [x[2] for x in d]
     k = dim - 1
@@ -62,6 +72,7 @@ for path in sys.argv[4:]:
         s, p0, s_se, p0_se = weighted_line(x, p, se)
         c = chi2_nu(x, p, se, s, p0)
         wide = max(1.0, c**0.5) if c == c else float("nan")
+        slopes[len(fits)].append(s / k / kb)
         fits.append(
             "%.3f ± %.3f (± %.3f with the scatter, chi2_nu %.1f), intercept %.1f ± %.1f Pa"
             % (s / k / kb, s_se / k / kb, wide * s_se / k / kb, c, p0, p0_se)
@@ -72,3 +83,8 @@ for path in sys.argv[4:]:
     print("  against 1/R:   sigma", fits[1])
     print("  against 1/(R - delta), delta %.2f dx: sigma %s" % (delta / dx, fits[2]))
     print("  P_mech r_t / (D - 1) / mean field:", " / ".join("%.3f" % (x[1] * t / k / kb) for x, t in zip(d, r_t)))
+if skip and len(args) > 4:
+    for name, v in zip(("1/r_t", "1/R", "1/(R - delta)"), slopes):
+        m = sum(v) / len(v)
+        sd = (sum((x - m) ** 2 for x in v) / (len(v) - 1)) ** 0.5
+        print("over %d tables, against %s: mean %.3f, sd %.3f, se %.3f" % (len(v), name, m, sd, sd / len(v) ** 0.5))
