@@ -92,8 +92,8 @@ pub fn markdown(checks: &[Check]) -> String {
     s
 }
 
-/// The validation as a Markdown document: title, table, what σ_eff means, and the free drops
-/// the Laplace rows are fitted to.
+/// The validation as a Markdown document: title, table, what σ_eff means, the free drops the
+/// Laplace rows are fitted to (the first seed's) and, with several seeds, each seed's routes.
 pub fn document(v: &Validation, quick: bool) -> String {
     format!(
         "# Physical validation, {}D{}\n\n{}\nσ_eff is the surface tension the strengths produce (N/m); water's is {} N/m. The mean-field σ uses the lattice spacing Δx of the scene.\n\n{}",

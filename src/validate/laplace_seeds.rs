@@ -143,8 +143,8 @@ impl LaplaceSeeds {
 }
 
 /// The free drops of `masses` (mg) over `t_end` (s) at `n_seeds` jitter seeds, `base`'s
-/// `scene.seed` and those after it, all drops of all seeds in one parallel batch, kept in
-/// `answers` as each finishes ([`free_drops`]).
+/// `scene.seed` and those after it (wrapping past the largest), all drops of all seeds in one
+/// parallel batch, kept in `answers` as each finishes ([`free_drops`]).
 pub fn laplace_seeds(
     base: &Config,
     masses: &[f64],
@@ -152,7 +152,9 @@ pub fn laplace_seeds(
     n_seeds: usize,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<LaplaceSeeds, String> {
-    let seeds: Vec<u64> = (0..n_seeds as u64).map(|k| base.scene.seed + k).collect();
+    let seeds: Vec<u64> = (0..n_seeds as u64)
+        .map(|k| base.scene.seed.wrapping_add(k))
+        .collect();
     let bases: Vec<Config> = seeds
         .iter()
         .map(|&s| {
