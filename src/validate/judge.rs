@@ -57,6 +57,29 @@ impl Check {
             note: note.into(),
         }
     }
+
+    /// A bare number that should lie strictly inside (lo, hi), with no reference to divide by
+    /// (expected 0, no ratio): an intercept that should vanish, read against its scale.
+    pub fn within(
+        check: impl Into<String>,
+        measured: f64,
+        (lo, hi): (f64, f64),
+        note: impl Into<String>,
+    ) -> Self {
+        Check {
+            check: check.into(),
+            measured,
+            expected: 0.0,
+            unit: String::new(),
+            ratio: f64::NAN,
+            verdict: Verdict::judge(
+                measured
+                    .is_finite()
+                    .then_some(lo < measured && measured < hi),
+            ),
+            note: note.into(),
+        }
+    }
 }
 
 /// The table as Markdown.

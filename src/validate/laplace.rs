@@ -736,22 +736,17 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             ),
         ));
     }
-    let mut c = Check::ratio(
+    checks.push(Check::within(
         "intercept of the mechanical pressure fit / smallest Laplace jump",
         lap.mech.intercept_pa / smallest_jump(lap, dim),
-        0.0,
-        "",
-        (0.0, 0.0),
+        (-0.1, 0.1),
         format!(
             "{:.1} ± {:.1} Pa (the drops' sampling errors){}; should vanish: no pressure outside a drop",
             lap.mech.intercept_pa,
             lap.mech.intercept_se_pa,
             scatter_note(lap.mech.chi2_nu, lap.mech.intercept_se_pa, 1, "Pa")
         ),
-    );
-    c.ratio = f64::NAN;
-    c.verdict = Verdict::judge(c.measured.is_finite().then(|| c.measured.abs() < 0.1));
-    checks.push(c);
+    ));
     checks.push(Check::ratio(
         "σ_eff / water's surface tension",
         sigma,

@@ -341,14 +341,7 @@ pub fn laplace_seed_checks(s: &LaplaceSeeds) -> Vec<Check> {
             if r.tension {
                 Check::ratio(name, sp.mean * kb, kb, "N/m", r.band, note)
             } else {
-                let mut c = Check::ratio(name, sp.mean, 0.0, "", r.band, note);
-                c.ratio = f64::NAN;
-                c.verdict = Verdict::judge(
-                    sp.mean
-                        .is_finite()
-                        .then(|| (r.band.0..=r.band.1).contains(&sp.mean)),
-                );
-                c
+                Check::within(name, sp.mean, r.band, note)
             }
         })
         .collect()
