@@ -20,6 +20,15 @@ where
     Some((mean, var))
 }
 
+/// The 97.5 % quantile of Student's t for `dof` degrees of freedom (the half-width of a 95 %
+/// interval in standard errors); None for `dof` ≤ 0.
+pub fn t_975(dof: f64) -> Option<f64> {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    StudentsT::new(0.0, 1.0, dof)
+        .ok()
+        .map(|t| t.inverse_cdf(0.975))
+}
+
 /// Mean of a time series and its standard error by batch means: the series cut into `batches`
 /// consecutive batches of equal length (the first n mod batches values left out), SE = sd of
 /// the batch means / √batches, which holds for correlated samples when a batch is much longer

@@ -9,8 +9,6 @@
 //! contains the threshold is `undecided`. A retained droplet still oscillates by a
 //! few mm/s in its centre-of-mass velocity, which is why an instantaneous speed is not used.
 
-use statrs::distribution::{ContinuousCDF, StudentsT};
-
 pub use crate::results::status::{Status, StatusResult};
 
 /// A least-squares slope and its 95 % confidence half-width.
@@ -29,7 +27,7 @@ pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
         .map(|(a, b)| (b - intercept - slope * a).powi(2))
         .sum();
     let se = (rss / (nf - 2.0) / stt).sqrt();
-    let tq = StudentsT::new(0.0, 1.0, nf - 2.0).ok()?.inverse_cdf(0.975);
+    let tq = crate::stats::t_975(nf - 2.0)?;
     Some((slope, tq * se))
 }
 

@@ -6,7 +6,6 @@
 //! finding 31). Independent seeds make the spread an error that needs no model of the drops.
 
 use super::*;
-use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// The free drops of one plan at several jitter seeds, and every route's σ over them.
 #[derive(Clone, Debug, Serialize)]
@@ -119,10 +118,9 @@ pub fn seed_spread(route: &str, each: Vec<f64>) -> SeedSpread {
 /// `mean` ± t·`se`, t the 97.5 % quantile of Student's t for `n` − 1 degrees of freedom: with
 /// few seeds their sd is itself uncertain, and the interval widens for it. NaN below two.
 pub fn student_interval(mean: f64, se: f64, n: usize) -> (f64, f64) {
-    let t = StudentsT::new(0.0, 1.0, n as f64 - 1.0)
-        .ok()
+    let t = crate::stats::t_975(n as f64 - 1.0)
         .filter(|_| n >= 2)
-        .map_or(f64::NAN, |t| t.inverse_cdf(0.975));
+        .unwrap_or(f64::NAN);
     (mean - t * se, mean + t * se)
 }
 
