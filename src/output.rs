@@ -4,6 +4,17 @@
 use std::io::Write;
 use std::path::Path;
 
+/// Write each `(name, bytes)` of `files` into the folder `out` (created if missing), each
+/// atomically ([`write_atomic`]); an error names the folder.
+pub fn write_files(out: &Path, files: &[(&str, &[u8])]) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", out.display());
+    std::fs::create_dir_all(out).map_err(io)?;
+    for (name, bytes) in files {
+        write_atomic(&out.join(name), bytes).map_err(io)?;
+    }
+    Ok(())
+}
+
 /// Write `bytes` to `path` atomically: a temp file in the same folder, synced, then renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path

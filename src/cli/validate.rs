@@ -4,7 +4,7 @@ use super::ConfigArgs;
 use super::input_error;
 use dropcal::config::Config;
 use dropcal::farm::Answers;
-use dropcal::output::write_atomic;
+use dropcal::output::write_files;
 use dropcal::validate;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -166,15 +166,8 @@ fn answers_of(a: &ValidateArgs, out: &Path) -> Result<Answers, String> {
 
 /// Write `files` into the folder `out` (each atomically), print the table `md` and the time.
 fn finish(out: &Path, files: &[(&str, &[u8])], md: &str, started: std::time::Instant) -> ExitCode {
-    let write = || -> std::io::Result<()> {
-        std::fs::create_dir_all(out)?;
-        for (name, bytes) in files {
-            write_atomic(&out.join(name), bytes)?;
-        }
-        Ok(())
-    };
-    if let Err(e) = write() {
-        return input_error(format!("{}: {e}", out.display()));
+    if let Err(e) = write_files(out, files) {
+        return input_error(e);
     }
     println!("{md}");
     println!(

@@ -286,11 +286,7 @@ pub fn write_laplace_seeds(
         ("laplace-seeds.csv", &csv(&checks)),
         ("laplace-seeds.json", json.as_bytes()),
     ];
-    let io = |e: std::io::Error| format!("{}: {e}", out.display());
-    std::fs::create_dir_all(out).map_err(io)?;
-    for (name, bytes) in files {
-        crate::output::write_atomic(&out.join(name), bytes).map_err(io)?;
-    }
+    crate::output::write_files(out, &files)?;
     Ok(out.join("laplace-seeds.md"))
 }
 
