@@ -14,7 +14,7 @@
 use crate::calibrate::objective::deviation_pct;
 use crate::config::Config;
 use crate::experiment::Observation;
-use crate::output::write_atomic;
+use crate::output::{short, write_atomic};
 use crate::results::nan;
 use crate::run;
 use crate::sph::integrate;
@@ -521,14 +521,6 @@ fn run_point(base: &Config, pt: &Point, obs: &[Observation]) -> BenchRow {
     }
 }
 
-/// A factor for a table: three decimals at most, trailing zeros dropped (2.9999999999999996 → 3,
-/// 0.6666… → 0.667, 2.5 → 2.5).
-fn short(x: f64) -> String {
-    let s = format!("{x:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
-}
-
 /// The table as Markdown.
 pub fn markdown(rows: &[BenchRow]) -> String {
     let mut s = String::from(
@@ -625,15 +617,6 @@ pub fn write(out: &Path, rows: &[BenchRow], title: &str, t_end: f64) -> Result<(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn factors_print_short() {
-        assert_eq!(short(2.9999999999999996), "3");
-        assert_eq!(short(2.0 / 3.0), "0.667");
-        assert_eq!(short(2.5), "2.5");
-        assert_eq!(short(1.0), "1");
-        assert_eq!(short(0.5), "0.5");
-    }
 
     #[test]
     fn a_finer_spacing_keeps_mass_and_mean_field_tension() {

@@ -1,8 +1,17 @@
 //! Files: atomic writes (temp file, then rename, so a reader never sees half a file and an
-//! interrupted run leaves the previous version intact), particle CSVs and VTK snapshots.
+//! interrupted run leaves the previous version intact), particle CSVs and VTK snapshots, and
+//! the short numbers of the tables written.
 
 use std::io::Write;
 use std::path::Path;
+
+/// A number for a table (a factor, a mass in mg): three decimals at most, trailing zeros
+/// dropped (2.9999999999999996 → 3, 0.6666… → 0.667, 2.5 → 2.5, 33.749999999999986 → 33.75).
+pub fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
 
 /// Write each `(name, bytes)` of `files` into the folder `out` (created if missing), each
 /// atomically ([`write_atomic`]); an error names the folder.
@@ -209,6 +218,17 @@ pub fn read_fluid_positions(path: &Path) -> Result<(usize, Vec<Vec<f64>>), ReadE
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn factors_print_short() {
+        assert_eq!(short(2.9999999999999996), "3");
+        assert_eq!(short(2.0 / 3.0), "0.667");
+        assert_eq!(short(2.5), "2.5");
+        assert_eq!(short(1.0), "1");
+        assert_eq!(short(0.5), "0.5");
+        assert_eq!(short(33.749999999999986), "33.75");
+        assert_eq!(short(-0.0001), "0");
+    }
 
     #[test]
     fn atomic_write_replaces_whole_files() {

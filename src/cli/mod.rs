@@ -92,6 +92,10 @@ struct ReportArgs {
     /// their drops, as laplace-seeds.md/.csv/.json in --out [default: reports/runs/laplace-seeds]
     #[arg(long, value_name = "DIRS", conflicts_with_all = ["from", "history"])]
     laplace_seeds: Option<String>,
+    /// with --laplace-seeds: the drop masses (mg, comma-separated, at least two) each seed's
+    /// line goes through, gathered from all the folders [default: the first seed's drops]
+    #[arg(long, value_name = "MASSES", requires = "laplace_seeds")]
+    laplace_masses: Option<String>,
     /// where to write [default: FROM/report]
     #[arg(long)]
     out: Option<PathBuf>,
@@ -319,7 +323,11 @@ fn report(a: &ReportArgs) -> Result<PathBuf, String> {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from("reports/runs/laplace-seeds"));
-        return dropcal::validate::write_laplace_seeds(&out, &dirs);
+        let masses = match &a.laplace_masses {
+            Some(m) => Some(parse_masses(m, "--laplace-masses")?),
+            None => None,
+        };
+        return dropcal::validate::write_laplace_seeds(&out, &dirs, masses.as_deref());
     }
     let from = a
         .from
@@ -453,6 +461,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         from: Some(out.clone()),
         history: None,
         laplace_seeds: None,
+        laplace_masses: None,
         out: None,
         data: a.data.clone(),
         thesis: a.data.with_file_name("thesis_results.csv"),

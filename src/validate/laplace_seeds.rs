@@ -172,54 +172,93 @@ pub fn laplace_seeds(
 /// The Laplace rows of saved `validate --laplace` folders of one parameter set at different
 /// seeds (each with its `config.toml` and `validation.json`), the lines refitted from the saved
 /// drops ([`Laplace::of_drops`]), so folders of older builds read as the current one would.
-/// A folder of a validation at several seeds gives each of them. Folders of different
-/// parameter sets (other than `scene.seed`), of different drop masses or of a seed read before
-/// are an error naming the folder, as are fewer than two seeds.
-pub fn laplace_seeds_of_folders(dirs: &[std::path::PathBuf]) -> Result<LaplaceSeeds, String> {
-    let mut first: Option<(String, Vec<f64>)> = None;
-    let (mut seeds, mut runs, mut dim) = (Vec::new(), Vec::new(), 0);
+/// A folder of a validation at several seeds gives each of them. A seed's drops may come from
+/// several folders (a larger drop run later beside the first ones), and `masses` (mg) chooses
+/// the drops each seed's line goes through; without it every seed needs the first seed's
+/// masses. An error names the folder or seed: another parameter set (other than
+/// `scene.seed`), a seed's drop of one mass in two folders, a seed without one of the masses,
+/// fewer than two masses or seeds.
+pub fn laplace_seeds_of_folders(
+    dirs: &[std::path::PathBuf],
+    masses: Option<&[f64]>,
+) -> Result<LaplaceSeeds, String> {
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    let mut first: Option<Config> = None;
+    let mut gathered: Vec<Gathered> = Vec::new();
     for dir in dirs {
         let (cfg, each) = saved_drops(dir)?;
-        for (seed, drops) in each {
-            let mut unseeded = cfg.clone();
-            unseeded.scene.seed = 0;
-            let key = (
-                unseeded.to_toml(),
-                drops.iter().map(|d| d.mass_mg).collect(),
-            );
-            let (toml, masses) = first.get_or_insert_with(|| key.clone());
-            let other = if *masses != key.1 {
-                Some(format!("other drop masses ({:?} mg)", key.1))
-            } else if *toml != key.0 {
-                Some(
-                    "another parameter set (its config.toml differs in more than scene.seed)"
-                        .into(),
-                )
-            } else {
-                None
-            };
-            if let Some(why) = other {
-                return Err(format!(
-                    "{}: {why} than {}",
-                    dir.display(),
-                    dirs[0].display()
-                ));
-            }
-            if seeds.contains(&seed) {
-                return Err(format!("{}: seed {seed} was read before", dir.display()));
-            }
-            let mut at_seed = cfg.clone();
-            at_seed.scene.seed = seed;
-            seeds.push(seed);
-            dim = cfg.scene.dim;
-            runs.push(Laplace::of_drops(drops, &at_seed));
+        let mut unseeded = cfg.clone();
+        unseeded.scene.seed = 0;
+        if *first.get_or_insert_with(|| unseeded.clone()) != unseeded {
+            return Err(format!(
+                "{}: another parameter set than {} (its config.toml differs in more than scene.seed)",
+                dir.display(),
+                dirs[0].display()
+            ));
         }
+        for (seed, drops) in each {
+            let k = match gathered.iter().position(|(s, _, _)| *s == seed) {
+                Some(k) => k,
+                None => {
+                    let mut at_seed = cfg.clone();
+                    at_seed.scene.seed = seed;
+                    gathered.push((seed, at_seed, Vec::new()));
+                    gathered.len() - 1
+                }
+            };
+            let kept = &mut gathered[k].2;
+            for d in drops {
+                if masses.is_some_and(|m| !m.iter().any(|&m| same(m, d.mass_mg))) {
+                    continue;
+                }
+                if let Some((_, from)) = kept.iter().find(|(e, _)| same(e.mass_mg, d.mass_mg)) {
+                    return Err(format!(
+                        "{}: seed {seed}'s {} mg drop was read before, from {} (choose the drops with --laplace-masses)",
+                        dir.display(),
+                        d.mass_mg,
+                        from.display()
+                    ));
+                }
+                kept.push((d, dir));
+            }
+        }
+    }
+    let mut want: Vec<f64> = match masses {
+        Some(m) => m.to_vec(),
+        None => gathered
+            .first()
+            .map(|(_, _, d)| d.iter().map(|(d, _)| d.mass_mg).collect())
+            .unwrap_or_default(),
+    };
+    want.sort_by(f64::total_cmp);
+    if want.len() < 2 {
+        return Err("a line through the centre pressures needs at least two drop masses".into());
+    }
+    let (mut seeds, mut runs, mut dim) = (Vec::new(), Vec::new(), 0);
+    for (seed, cfg, mut kept) in gathered {
+        kept.sort_by(|a, b| a.0.mass_mg.total_cmp(&b.0.mass_mg));
+        let have: Vec<f64> = kept.iter().map(|(d, _)| d.mass_mg).collect();
+        if have.len() != want.len() || !have.iter().zip(&want).all(|(&a, &b)| same(a, b)) {
+            return Err(format!(
+                "seed {seed} has drops of {have:?} mg in these folders where the line needs {want:?} mg"
+            ));
+        }
+        dim = cfg.scene.dim;
+        seeds.push(seed);
+        runs.push(Laplace::of_drops(
+            kept.into_iter().map(|(d, _)| d).collect(),
+            &cfg,
+        ));
     }
     if seeds.len() < 2 {
         return Err("the Laplace rows over seeds need the free drops of at least two seeds".into());
     }
     Ok(LaplaceSeeds::of_runs(dim, seeds, runs))
 }
+
+/// A seed's drops gathered from saved folders: the seed, its parameter set, and each drop with
+/// the folder it came from.
+type Gathered<'a> = (u64, Config, Vec<(FreeDrop, &'a std::path::Path)>);
 
 /// Each seed's free drops, with its seed.
 type SeedDrops = Vec<(u64, Vec<FreeDrop>)>;
@@ -265,20 +304,29 @@ fn saved_drops(dir: &std::path::Path) -> Result<(Config, SeedDrops), String> {
     Ok((cfg, each))
 }
 
-/// `dropcal report --laplace-seeds`: the Laplace rows over the saved folders `dirs`
-/// ([`laplace_seeds_of_folders`]) written into `out` as laplace-seeds.md (the rows and each
+/// `dropcal report --laplace-seeds`: the Laplace rows over the saved folders `dirs`, each
+/// seed's line through its drops of `masses` (mg; all of the first seed's without it;
+/// [`laplace_seeds_of_folders`]), written into `out` as laplace-seeds.md (the rows and each
 /// seed), .csv (the rows) and .json (the record), each atomically; returns the Markdown's path.
 pub fn write_laplace_seeds(
     out: &std::path::Path,
     dirs: &[std::path::PathBuf],
+    masses: Option<&[f64]>,
 ) -> Result<std::path::PathBuf, String> {
-    let seeds = laplace_seeds_of_folders(dirs)?;
+    let seeds = laplace_seeds_of_folders(dirs, masses)?;
     let checks = laplace_seed_checks(&seeds);
     let from: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    let drops: Vec<String> = seeds.runs.first().map_or(Vec::new(), |l| {
+        l.drops
+            .iter()
+            .map(|d| crate::output::short(d.mass_mg))
+            .collect()
+    });
     let md = format!(
-        "{}\nFrom: {}\n",
+        "{}\nFrom: {}; each seed's drops of {} mg\n",
         laplace_seeds_markdown(&seeds, &checks),
-        from.join(", ")
+        from.join(", "),
+        drops.join(", ")
     );
     let json = serde_json::to_string_pretty(&seeds).expect("serialises");
     let files: [(&str, &[u8]); 3] = [

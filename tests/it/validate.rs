@@ -448,7 +448,8 @@ fn validate_writes_its_table_and_rejects_bad_input() {
 /// `laplace`, the second's are the single run's at `scene.seed=2` (answered from the first
 /// job's answers: a drop started would panic), the rows over seeds judge the two seeds' mean
 /// with their spread, and `report --laplace-seeds` refits the same routes from the saved
-/// folder. Bad input is refused, saying why.
+/// folder, or from the drops of two folders (a larger drop run later) as one job over them
+/// would. Bad input is refused, saying why.
 #[test]
 fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     let two = crate::cli::tmp("laplace-seeds-two");
@@ -537,14 +538,81 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     // a seed twice, one seed, a folder that is none
     let both = format!("{},{}", two.display(), one.display());
     let (code, _, err) = report(&both);
-    assert!(code == 2 && err.contains("seed 2 was read before"), "{err}");
+    assert!(
+        code == 2 && err.contains("seed 2's 3 mg drop was read before"),
+        "{err}"
+    );
     let (code, _, err) = report(one.to_str().unwrap());
     assert!(code == 2 && err.contains("at least two seeds"), "{err}");
+    // seed 2 at another sound speed: another parameter set
+    let other = crate::cli::tmp("laplace-seeds-other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::copy(one.join("validation.json"), other.join("validation.json")).unwrap();
+    let text = std::fs::read_to_string(one.join("config.toml")).unwrap();
+    let mut cfg = dropcal::config::Config::from_toml_text(&text).unwrap();
+    cfg.scene.seed = 3;
+    cfg.fluid.c += 1.0;
+    std::fs::write(other.join("config.toml"), cfg.to_toml()).unwrap();
+    let (code, _, err) = report(&format!("{},{}", two.display(), other.display()));
+    assert!(code == 2 && err.contains("another parameter set"), "{err}");
     let (code, _, err) = report("no-such-folder");
     assert!(code == 2 && err.contains("config.toml"), "{err}");
     let (code, _, err) = crate::cli::dropcal(&["validate", "--laplace", "--seeds", "0"]);
     assert!(code == 2 && err.contains("--seeds"), "{err}");
-    for d in [two, one, rep] {
+    // a larger drop run later beside the first ones (3 mg answered, 11 mg run), and the line
+    // through 7 and 11 mg gathered from both folders: the routes of one job over those drops
+    let eleven = crate::cli::tmp("laplace-seeds-eleven");
+    let job = |masses: &str, out: &std::path::Path, env: &[(&str, &str)]| {
+        let mut args = base[..5].to_vec();
+        args.extend(["--laplace-masses", masses, "--seeds", "2", "--answers"]);
+        args.extend([answers.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let (code, _, err) = crate::cli::dropcal_env(&args, env);
+        assert_eq!(code, 0, "{err}");
+    };
+    job("3,11", &eleven, &[]);
+    let gathered = format!("{},{}", two.display(), eleven.display());
+    let merged = |masses: &str| {
+        crate::cli::dropcal(&[
+            "report",
+            "--laplace-seeds",
+            &gathered,
+            "--laplace-masses",
+            masses,
+            "--out",
+            rep.to_str().unwrap(),
+        ])
+    };
+    let (code, _, err) = merged("7,11");
+    assert_eq!(code, 0, "{err}");
+    let direct = crate::cli::tmp("laplace-seeds-direct");
+    job("7,11", &direct, &[("DROPCAL_PANIC_ON", "2D")]);
+    let got = json(&rep, "laplace-seeds.json");
+    assert_eq!(got["seeds"], serde_json::json!([1, 2]));
+    assert_eq!(
+        got["routes"],
+        json(&direct, "validation.json")["laplace_seeds"]["routes"]
+    );
+    let md = std::fs::read_to_string(rep.join("laplace-seeds.md")).unwrap();
+    assert!(md.contains("each seed's drops of 7, 11 mg"), "{md}");
+    // both folders' 3 mg drops, a mass no folder has, one mass, the option alone
+    let (code, _, err) = report(&gathered);
+    assert!(
+        code == 2 && err.contains("3 mg drop was read before"),
+        "{err}"
+    );
+    let (code, _, err) = merged("7,13");
+    assert!(
+        code == 2 && err.contains("seed 1 has drops of [7.0] mg"),
+        "{err}"
+    );
+    let (code, _, err) = merged("7");
+    assert!(
+        code == 2 && err.contains("at least two drop masses"),
+        "{err}"
+    );
+    let (code, _, err) = crate::cli::dropcal(&["report", "--laplace-masses", "3,7"]);
+    assert!(code == 2 && err.contains("--laplace-seeds"), "{err}");
+    for d in [two, one, rep, eleven, direct, other] {
         std::fs::remove_dir_all(&d).ok();
     }
 }
