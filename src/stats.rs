@@ -63,6 +63,18 @@ pub struct LineFit {
     pub chi2_nu: f64,
 }
 
+impl LineFit {
+    /// No line: every field NaN.
+    pub const NAN: LineFit = LineFit {
+        intercept: f64::NAN,
+        slope: f64::NAN,
+        r2: f64::NAN,
+        intercept_se: f64::NAN,
+        slope_se: f64::NAN,
+        chi2_nu: f64::NAN,
+    };
+}
+
 /// The line through points whose values y carry independent errors `se`, each weighted by
 /// 1/se² (the minimum-variance linear unbiased fit; Aitken): with W = Σw, x̄ = Σwx/W,
 /// ȳ = Σwy/W, S_xx = Σw(x − x̄)², S_xy = Σw(x − x̄)(y − ȳ): b = S_xy/S_xx, a = ȳ − b x̄,
@@ -113,6 +125,49 @@ pub fn weighted_line(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
     })
 }
 
+/// The line through the origin y = b x over points whose values carry independent errors
+/// `se`, each weighted by w = 1/se²: b = Σwxy / Σwx², se(b) = 1/√Σwx², χ²_ν = Σw(y − bx)²/(n − 1)
+/// (NaN with one point), r² the uncentred (Σwxy)²/(Σwx² Σwy²); the intercept is 0 with no
+/// error. For a law with no offset (Laplace's: no pressure outside a drop), whose one
+/// parameter a line with a free intercept over a short range of x pins far less well.
+/// `None` without points, with an error that is not finite and positive, or all x zero.
+pub fn weighted_line_through_origin(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
+    if x.is_empty() || x.len() != y.len() || x.len() != se.len() {
+        return None;
+    }
+    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return None;
+    }
+    let sum = |f: &dyn Fn(f64, f64) -> f64| {
+        x.iter()
+            .zip(y)
+            .zip(se)
+            .map(|((&xi, &yi), s)| f(xi, yi) / (s * s))
+            .sum::<f64>()
+    };
+    let (sxx, sxy, syy) = (sum(&|x, _| x * x), sum(&|x, y| x * y), sum(&|_, y| y * y));
+    if sxx <= 0.0 {
+        return None;
+    }
+    let slope = sxy / sxx;
+    Some(LineFit {
+        intercept: 0.0,
+        slope,
+        r2: if syy > 0.0 {
+            sxy * sxy / (sxx * syy)
+        } else {
+            1.0
+        },
+        intercept_se: 0.0,
+        slope_se: 1.0 / sxx.sqrt(),
+        chi2_nu: if x.len() > 1 {
+            (syy - sxy * sxy / sxx).max(0.0) / (x.len() - 1) as f64
+        } else {
+            f64::NAN
+        },
+    })
+}
+
 /// A standard normal draw by the Box–Muller transform (for synthetic noise in tests).
 #[cfg(test)]
 pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
@@ -157,6 +212,38 @@ mod tests {
     /// Two points: the line through both, each parameter's variance the formula's (x = ±1,
     /// errors 3 and 4: both (9 + 16)/4); equal errors: the ordinary fit; a point with a 1000×
     /// larger error hardly moves a line the others fix.
+    /// Through the origin: points on y = 3x give b = 3 with no scatter; three uneven points
+    /// give the hand-worked b = Σwxy/Σwx², its error and χ²_ν against the residuals.
+    #[test]
+    fn the_line_through_the_origin_follows_its_formulas() {
+        let on = weighted_line_through_origin(&[1.0, 2.0], &[3.0, 6.0], &[0.1, 0.2]).unwrap();
+        assert!((on.slope - 3.0).abs() < 1e-12 && on.chi2_nu.abs() < 1e-12);
+        assert_eq!((on.intercept, on.intercept_se), (0.0, 0.0));
+        let (x, y, se) = ([1.0, 2.0, 4.0], [1.2, 1.9, 4.3], [0.1, 0.2, 0.5]);
+        let f = weighted_line_through_origin(&x, &y, &se).unwrap();
+        // w = 100, 25, 4: Σwx² = 100 + 100 + 64, Σwxy = 120 + 95 + 68.8
+        let (sxx, sxy) = (264.0, 283.8);
+        assert!((f.slope - sxy / sxx).abs() < 1e-12);
+        assert!((f.slope_se - 1.0 / sxx.sqrt()).abs() < 1e-12);
+        let chi2: f64 = (0..3)
+            .map(|i| ((y[i] - f.slope * x[i]) / se[i]).powi(2))
+            .sum();
+        assert!(
+            (f.chi2_nu - chi2 / 2.0).abs() < 1e-9,
+            "{} {}",
+            f.chi2_nu,
+            chi2 / 2.0
+        );
+        assert!(
+            weighted_line_through_origin(&[1.0], &[2.0], &[0.1])
+                .unwrap()
+                .chi2_nu
+                .is_nan()
+        );
+        assert!(weighted_line_through_origin(&[0.0, 0.0], &[1.0, 2.0], &[0.1, 0.1]).is_none());
+        assert!(weighted_line_through_origin(&[1.0], &[2.0], &[0.0]).is_none());
+    }
+
     #[test]
     fn the_weighted_line_follows_its_formulas() {
         let f = weighted_line(&[-1.0, 1.0], &[1.0, 5.0], &[3.0, 4.0]).unwrap();

@@ -358,6 +358,11 @@ pub struct Laplace {
     pub mech: LaplaceLine,
     /// the same from the EOS pressure (its intercept the bulk's cohesive compression)
     pub eos: LaplaceLine,
+    /// the same mechanical pressures on a line through the origin, P = (D − 1)σ/R: Laplace's
+    /// law with no pressure outside a drop, one parameter where `mech` fits two, so each
+    /// drop's scatter moves it far less ([`crate::stats::weighted_line_through_origin`];
+    /// docs/physics.md, finding 33); meaningful where `mech`'s intercept vanishes
+    pub mech_0: LaplaceLine,
     /// the same mechanical pressures against the surface of tension, 1/(R − δ) with
     /// δ = `tension_depth_m` ([`tension_line`]); NaN where no drop has a tension radius
     pub mech_st: LaplaceLine,
@@ -465,6 +470,8 @@ impl Laplace {
         let p_mech: Vec<f64> = ok.iter().map(|d| d.p_mech_pa).collect();
         let p_mech_se: Vec<f64> = ok.iter().map(|d| d.p_mech_se_pa).collect();
         let mech = pressure_line(&inv_r, &p_mech, &p_mech_se);
+        let mech_0 = crate::stats::weighted_line_through_origin(&inv_r, &p_mech, &p_mech_se)
+            .unwrap_or(LineFit::NAN);
         let eos = pressure_line(
             &inv_r,
             &ok.iter().map(|d| d.p_eos_pa).collect::<Vec<_>>(),
@@ -484,6 +491,7 @@ impl Laplace {
             sigma_virial_se,
             drops,
             mech: LaplaceLine::of(&mech, factor),
+            mech_0: LaplaceLine::of(&mech_0, factor),
             eos: LaplaceLine::of(&eos, factor),
             mech_st: LaplaceLine::of(&st, factor),
             tension_depth_m: depth,
@@ -630,8 +638,9 @@ pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The Laplace check's rows: σ_eff from the mechanical and the EOS centre pressures against the
-/// mean-field σ, the mechanical fit's intercept against the smallest Laplace jump, σ_eff
+/// The Laplace check's rows: σ_eff from the mechanical centre pressures (the line against 1/R,
+/// the line through the origin, the line against the surface of tension) and the EOS ones
+/// against the mean-field σ, the mechanical fit's intercept against the smallest Laplace jump, σ_eff
 /// against water's.
 pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     let mut checks = Vec::new();
@@ -650,6 +659,20 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             lap.mech.sigma_se,
             scatter_note(lap.mech.chi2_nu, lap.mech.sigma_se, 4, "N/m"),
             kinetic_note(lap)
+        ),
+    ));
+    let zero = &lap.mech_0;
+    checks.push(Check::ratio(
+        "σ_eff from the mechanical centre pressure through the origin, P = (D − 1)σ/R / mean-field σ",
+        zero.sigma,
+        lap.sigma_kb,
+        "N/m",
+        (0.9, 1.1),
+        format!(
+            "Laplace's law without an offset: the drops' P_mech R/(D − 1) weighted by 1/se², each, smallest first: {} of the mean field; ± {:.4} N/m from the drops' sampling errors{}; holds where the line's intercept vanishes (its row)",
+            each_drop(lap, 3, |d| d.p_mech_pa * d.radius_m / (dim - 1) as f64 / lap.sigma_kb),
+            zero.sigma_se,
+            scatter_note(zero.chi2_nu, zero.sigma_se, 4, "N/m"),
         ),
     ));
     let st = &lap.mech_st;

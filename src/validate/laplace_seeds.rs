@@ -60,13 +60,17 @@ impl Route {
     }
 }
 
-/// The routes read over the seeds: the three Laplace lines and the two surface routes against
+/// The routes read over the seeds: the four Laplace lines and the two surface routes against
 /// the mean-field σ (the 10 %), and the mechanical line's intercept against the
 /// smallest Laplace jump (below 10 % of it).
-pub const ROUTES: [Route; 6] = [
+pub const ROUTES: [Route; 7] = [
     Route::tension(
         "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
         |l, _| l.mech.sigma / l.sigma_kb,
+    ),
+    Route::tension(
+        "σ_eff from the mechanical centre pressure through the origin, P = (D − 1)σ/R / mean-field σ",
+        |l, _| l.mech_0.sigma / l.sigma_kb,
     ),
     Route::tension(
         "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
@@ -173,11 +177,12 @@ pub fn laplace_seeds(
 /// seeds (each with its `config.toml` and `validation.json`), the lines refitted from the saved
 /// drops ([`Laplace::of_drops`]), so folders of older builds read as the current one would.
 /// A folder of a validation at several seeds gives each of them. A seed's drops may come from
-/// several folders (a larger drop run later beside the first ones), and `masses` (mg) chooses
-/// the drops each seed's line goes through; without it every seed needs the first seed's
-/// masses. An error names the folder or seed: another parameter set (other than
-/// `scene.seed`), a seed's drop of one mass in two folders, a seed without one of the masses,
-/// fewer than two masses or seeds.
+/// several folders (a larger drop run later beside the first ones; a drop both hold is read
+/// once where their records agree, one run), and `masses` (mg) chooses the drops each seed's
+/// line goes through; without it every seed needs the first seed's masses. An error names the
+/// folder or seed: another parameter set (other than `scene.seed`), a seed's drop of one mass
+/// whose records differ between two folders, a seed without one of the masses, fewer than two
+/// masses or seeds.
 pub fn laplace_seeds_of_folders(
     dirs: &[std::path::PathBuf],
     masses: Option<&[f64]>,
@@ -211,11 +216,14 @@ pub fn laplace_seeds_of_folders(
                 if masses.is_some_and(|m| !m.iter().any(|&m| same(m, d.mass_mg))) {
                     continue;
                 }
-                if let Some((_, from)) = kept.iter().find(|(e, _)| same(e.mass_mg, d.mass_mg)) {
+                if let Some((e, from)) = kept.iter().find(|(e, _)| same(e.mass_mg, d.mass_mg)) {
+                    if same_run(e, &d) {
+                        continue;
+                    }
                     return Err(format!(
-                        "{}: seed {seed}'s {} mg drop was read before, from {} (choose the drops with --laplace-masses)",
+                        "{}: seed {seed}'s {} mg drop differs from the one read from {} (choose the drops with --laplace-masses)",
                         dir.display(),
-                        d.mass_mg,
+                        crate::output::short(d.mass_mg),
                         from.display()
                     ));
                 }
@@ -254,6 +262,17 @@ pub fn laplace_seeds_of_folders(
         return Err("the Laplace rows over seeds need the free drops of at least two seeds".into());
     }
     Ok(LaplaceSeeds::of_runs(dim, seeds, runs))
+}
+
+/// Whether two saved drops are one run: every field of their records equal but the mass's last
+/// digits (a plan's scaled 16.874999999999993 mg against 16.875 given).
+fn same_run(a: &FreeDrop, b: &FreeDrop) -> bool {
+    let record = |d: &FreeDrop| {
+        let mut v = serde_json::to_value(d).expect("serialises");
+        v.as_object_mut().map(|o| o.remove("mass_mg"));
+        v
+    };
+    record(a) == record(b)
 }
 
 /// A seed's drops gathered from saved folders: the seed, its parameter set, and each drop with
@@ -404,7 +423,7 @@ pub fn laplace_seeds_markdown(s: &LaplaceSeeds, checks: &[Check]) -> String {
 /// One line per seed with its routes, δ and the mechanical line's χ²_ν.
 pub fn seeds_table(s: &LaplaceSeeds) -> String {
     let mut t = String::from(
-        "## Each seed\n\nσ as multiples of the mean field; δ the drops' mean R − r_t in Δx; χ²_ν the drops' scatter about the line against 1/R.\n\n| seed | vs 1/R | vs 1/(R − δ) | EOS | σ_E | σ_V | intercept / smallest jump | δ (Δx) | χ²_ν |\n|---|---|---|---|---|---|---|---|---|\n",
+        "## Each seed\n\nσ as multiples of the mean field; δ the drops' mean R − r_t in Δx; χ²_ν the drops' scatter about the line against 1/R.\n\n| seed | vs 1/R | through 0 | vs 1/(R − δ) | EOS | σ_E | σ_V | intercept / smallest jump | δ (Δx) | χ²_ν |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (k, (seed, l)) in s.seeds.iter().zip(&s.runs).enumerate() {
         let r: Vec<String> = s

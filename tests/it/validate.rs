@@ -474,7 +474,7 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     assert_eq!(seeds["seeds"], serde_json::json!([1, 2]));
     assert_eq!(v["laplace"], seeds["runs"][0]);
     let routes = seeds["routes"].as_array().unwrap();
-    assert_eq!(routes.len(), 6);
+    assert_eq!(routes.len(), 7);
     let f = |x: &serde_json::Value| x.as_f64().unwrap();
     for r in routes {
         let (a, b) = (f(&r["each"][0]), f(&r["each"][1]));
@@ -501,7 +501,7 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
             .map(String::from)
             .collect()
     };
-    assert_eq!(rows(&stdout).len(), 6, "{stdout}");
+    assert_eq!(rows(&stdout).len(), 7, "{stdout}");
     assert!(stdout.contains("## Each seed"), "{stdout}");
     // the second seed alone, from the first job's answers: nothing runs
     let one = crate::cli::tmp("laplace-seeds-one");
@@ -535,13 +535,24 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     assert_eq!(json(&rep, "laplace-seeds.json")["routes"], seeds["routes"]);
     let md = std::fs::read_to_string(rep.join("laplace-seeds.md")).unwrap();
     assert_eq!(rows(&md), rows(&stdout));
-    // a seed twice, one seed, a folder that is none
+    // seed 2 twice, the same run: read once; with another record for its 3 mg drop: refused
     let both = format!("{},{}", two.display(), one.display());
     let (code, _, err) = report(&both);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(json(&rep, "laplace-seeds.json")["routes"], seeds["routes"]);
+    let changed = crate::cli::tmp("laplace-seeds-changed");
+    std::fs::create_dir_all(&changed).unwrap();
+    std::fs::copy(one.join("config.toml"), changed.join("config.toml")).unwrap();
+    let mut record = json(&one, "validation.json");
+    let p = &mut record["laplace"]["drops"][0]["p_mech_pa"];
+    *p = serde_json::json!(p.as_f64().unwrap() + 1.0);
+    std::fs::write(changed.join("validation.json"), record.to_string()).unwrap();
+    let (code, _, err) = report(&format!("{},{}", two.display(), changed.display()));
     assert!(
-        code == 2 && err.contains("seed 2's 3 mg drop was read before"),
+        code == 2 && err.contains("seed 2's 3 mg drop differs from the one read from"),
         "{err}"
     );
+    // one seed, a folder that is none
     let (code, _, err) = report(one.to_str().unwrap());
     assert!(code == 2 && err.contains("at least two seeds"), "{err}");
     // seed 2 at another sound speed: another parameter set
@@ -594,11 +605,15 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     );
     let md = std::fs::read_to_string(rep.join("laplace-seeds.md")).unwrap();
     assert!(md.contains("each seed's drops of 7, 11 mg"), "{md}");
-    // both folders' 3 mg drops, a mass no folder has, one mass, the option alone
-    let (code, _, err) = report(&gathered);
-    assert!(
-        code == 2 && err.contains("3 mg drop was read before"),
-        "{err}"
+    // all three drops (both folders' 3 mg drops are one run), a mass no folder has, one mass,
+    // the option alone
+    let (code, _, err) = merged("3,7,11");
+    assert_eq!(code, 0, "{err}");
+    job("3,7,11", &direct, &[("DROPCAL_PANIC_ON", "2D")]);
+    let got = json(&rep, "laplace-seeds.json");
+    assert_eq!(
+        got["routes"],
+        json(&direct, "validation.json")["laplace_seeds"]["routes"]
     );
     let (code, _, err) = merged("7,13");
     assert!(
@@ -612,7 +627,7 @@ fn the_laplace_rows_over_seeds_judge_the_seeds_mean() {
     );
     let (code, _, err) = crate::cli::dropcal(&["report", "--laplace-masses", "3,7"]);
     assert!(code == 2 && err.contains("--laplace-seeds"), "{err}");
-    for d in [two, one, rep, eleven, direct, other] {
+    for d in [two, one, rep, eleven, direct, other, changed] {
         std::fs::remove_dir_all(&d).ok();
     }
 }
