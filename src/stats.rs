@@ -209,9 +209,6 @@ mod tests {
         assert!(truth / naive > 4.0);
     }
 
-    /// Two points: the line through both, each parameter's variance the formula's (x = ±1,
-    /// errors 3 and 4: both (9 + 16)/4); equal errors: the ordinary fit; a point with a 1000×
-    /// larger error hardly moves a line the others fix.
     /// Through the origin: points on y = 3x give b = 3 with no scatter; three uneven points
     /// give the hand-worked b = Σwxy/Σwx², its error and χ²_ν against the residuals.
     #[test]
@@ -244,6 +241,9 @@ mod tests {
         assert!(weighted_line_through_origin(&[1.0], &[2.0], &[0.0]).is_none());
     }
 
+    /// Two points: the line through both, each parameter's variance the formula's (x = ±1,
+    /// errors 3 and 4: both (9 + 16)/4); equal errors: the ordinary fit; a point with a 1000×
+    /// larger error hardly moves a line the others fix.
     #[test]
     fn the_weighted_line_follows_its_formulas() {
         let f = weighted_line(&[-1.0, 1.0], &[1.0, 5.0], &[3.0, 4.0]).unwrap();

@@ -640,8 +640,8 @@ pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
 
 /// The Laplace check's rows: σ_eff from the mechanical centre pressures (the line against 1/R,
 /// the line through the origin, the line against the surface of tension) and the EOS ones
-/// against the mean-field σ, the mechanical fit's intercept against the smallest Laplace jump, σ_eff
-/// against water's.
+/// against the mean-field σ, the mechanical fit's intercept against the smallest Laplace
+/// jump, σ_eff against water's.
 pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     let mut checks = Vec::new();
     let sigma = lap.mech.sigma;
