@@ -75,19 +75,27 @@ impl LineFit {
     };
 }
 
+/// The weights 1/se² of points (x, y) whose values carry the errors `se`: `None` without points,
+/// with lengths that differ, or with an error that is not finite and positive.
+fn weights(x: &[f64], y: &[f64], se: &[f64]) -> Option<Vec<f64>> {
+    if x.is_empty() || x.len() != y.len() || x.len() != se.len() {
+        return None;
+    }
+    se.iter()
+        .map(|s| (s.is_finite() && *s > 0.0).then(|| 1.0 / (s * s)))
+        .collect()
+}
+
 /// The line through points whose values y carry independent errors `se`, each weighted by
 /// 1/se² (the minimum-variance linear unbiased fit; Aitken): with W = Σw, x̄ = Σwx/W,
 /// ȳ = Σwy/W, S_xx = Σw(x − x̄)², S_xy = Σw(x − x̄)(y − ȳ): b = S_xy/S_xx, a = ȳ − b x̄,
 /// se(b) = 1/√S_xx, se(a) = √(1/W + x̄²/S_xx). `None` with fewer than two points, an error
 /// that is not finite and positive, or all x equal.
 pub fn weighted_line(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
-    if x.len() < 2 || x.len() != y.len() || x.len() != se.len() {
+    if x.len() < 2 {
         return None;
     }
-    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return None;
-    }
-    let w: Vec<f64> = se.iter().map(|s| 1.0 / (s * s)).collect();
+    let w = weights(x, y, se)?;
     let total: f64 = w.iter().sum();
     let mean = |v: &[f64]| v.iter().zip(&w).map(|(v, w)| v * w).sum::<f64>() / total;
     let (mx, my) = (mean(x), mean(y));
@@ -132,17 +140,12 @@ pub fn weighted_line(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
 /// parameter a line with a free intercept over a short range of x pins far less well.
 /// `None` without points, with an error that is not finite and positive, or all x zero.
 pub fn weighted_line_through_origin(x: &[f64], y: &[f64], se: &[f64]) -> Option<LineFit> {
-    if x.is_empty() || x.len() != y.len() || x.len() != se.len() {
-        return None;
-    }
-    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return None;
-    }
+    let w = weights(x, y, se)?;
     let sum = |f: &dyn Fn(f64, f64) -> f64| {
         x.iter()
             .zip(y)
-            .zip(se)
-            .map(|((&xi, &yi), s)| f(xi, yi) / (s * s))
+            .zip(&w)
+            .map(|((&xi, &yi), wi)| wi * f(xi, yi))
             .sum::<f64>()
     };
     let (sxx, sxy, syy) = (sum(&|x, _| x * x), sum(&|x, y| x * y), sum(&|_, y| y * y));
