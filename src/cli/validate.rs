@@ -44,7 +44,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "S", conflicts_with = "rayleigh")]
     laplace_t: Option<f64>,
     /// the free drops' masses (mg, comma-separated, at least two) as run, instead of the plan's
-    /// 5, 10, 20, 40 mg scaled to the support (2D at h = 3Δx: 11.25 to 90 mg): larger drops
+    /// 5, 10, 20, 40 mg scaled to the support and doubled until the smallest drop's radius is 3
+    /// supports (2D at h = 3Δx: 11.25 to 90 mg; 3D at h = 3Δx: 33.75 to 270 mg): larger drops
     /// show whether the centre pressure's offset stays as R grows
     #[arg(long, value_name = "MASSES", conflicts_with = "rayleigh")]
     laplace_masses: Option<String>,

@@ -126,7 +126,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The full plan (minutes in 3D) or a quick one (seconds to a minute).
+    /// The full plan (in 3D at h = 3Δx over an hour on one thread: its 270 mg free drop alone
+    /// takes about one) or a quick one (seconds to a minute).
     pub fn new(quick: bool) -> Self {
         if quick {
             Plan {
@@ -162,14 +163,49 @@ impl Plan {
     }
 }
 
+/// The smallest radius, in kernel supports h, that the plan's free drops keep. A 3D drop of
+/// 2.65h (the thesis's 5 mg, scaled) reads its centre 14–17 % above the pressure its surface
+/// holds at every seed of five, and its tensor's normal pressure depends on the radius it is
+/// read at: it has no isotropic bulk inside; one of 3.4h reads the same normal pressure at
+/// 0.25, 0.35 and 0.5 of its radius, and over drops from 3.4h to 6.7h the seeds' mean of the
+/// line through their centre pressures lies within 10 % of the mean-field σ (docs/physics.md,
+/// findings 31, 34).
+pub const LAPLACE_MIN_RADIUS_H: f64 = 3.0;
+
 /// The plan's Laplace masses, chosen for the thesis's support h = 2Δx, scaled by (h / 2Δx)^D for
 /// a wider one, so that every free drop keeps its radius in supports (a 5 mg 2D drop at h = 3Δx
 /// is 3.1 h across its radius, and its centre pressure falls 150 Pa below the larger drops'; docs/physics.md,
-/// finding 12). A support of 2Δx or less keeps them.
+/// finding 12). A support of 2Δx or less keeps them. Then all are doubled until the smallest's
+/// radius is [`LAPLACE_MIN_RADIUS_H`] supports: the thesis's 3D drops of 5–40 mg become 10–80 mg
+/// (the smallest from 2.65h to 3.35h), the 2D ones (4.7h; 4.1h at h = 3Δx) stay. The masses
+/// are rounded to 1e-9 mg, so that a plan's drop and the same mass given as
+/// `validate --laplace-masses` are one task.
 pub fn laplace_masses(base: &Config, masses: &[f64]) -> Vec<f64> {
     let wider = (base.sph.h / base.dx() / 2.0).max(1.0);
-    let scale = wider.powi(base.scene.dim as i32);
-    masses.iter().map(|m| m * scale).collect()
+    let mut scale = wider.powi(base.scene.dim as i32);
+    if let Some(smallest) = masses.iter().copied().reduce(f64::min) {
+        // ten doublings at most (a mass of no particles never reaches it)
+        for _ in 0..10 {
+            if drop_radius(base, smallest * scale) >= LAPLACE_MIN_RADIUS_H * base.sph.h {
+                break;
+            }
+            scale *= 2.0;
+        }
+    }
+    // to 1e-9 mg: h/Δx's last digit would otherwise make 33.749999999999986 of 33.75, a task
+    // other than the same drop typed as `--laplace-masses 33.75`
+    masses
+        .iter()
+        .map(|m| (m * scale * 1e9).round() / 1e9)
+        .collect()
+}
+
+/// The equivalent radius (m) of a free drop of `mass_mg` made from `base`: its particle count
+/// ([`crate::scene::particle_count`]) at the base's particle mass and ρ₀.
+pub fn drop_radius(base: &Config, mass_mg: f64) -> f64 {
+    let dim = base.scene.dim;
+    let n = crate::scene::particle_count(dim, mass_mg, base.scene.particle_mass_kg);
+    laplace::equivalent_radius(dim, n, base)
 }
 
 /// Everything a validation measured, with its table.
@@ -344,15 +380,43 @@ mod tests {
         let mut wide = thesis.clone();
         wide.sph.h_over_dx = 3.0;
         wide.sph.h = 3.0 * thesis.dx();
-        let m = laplace_masses(&wide, &[5.0, 10.0]);
-        assert!(
-            (m[0] - 11.25).abs() < 1e-9 && (m[1] - 22.5).abs() < 1e-9,
-            "{m:?}"
+        // the 2D drops are 4.7 (h = 2Δx) and 4.1 (h = 3Δx) supports across their radius and
+        // stay; the 3D ones of 2.65 supports are doubled, at any support, to keep 3
+        let plan = Plan::new(false).laplace_masses;
+        assert_eq!(laplace_masses(&wide, &plan), vec![11.25, 22.5, 45.0, 90.0]);
+        // exactly, as typed, where h/Δx's last digit is off (3e-4 / 1e-4 = 2.9999999999999996)
+        let mut typed = wide.clone();
+        (typed.scene.dx_m, typed.sph.h) = (1e-4, 3e-4);
+        assert_ne!(typed.sph.h / typed.dx(), 3.0);
+        assert_eq!(laplace_masses(&typed, &plan), vec![11.25, 22.5, 45.0, 90.0]);
+        for (cfg, mass, want) in [(&thesis, 5.0, 4.70), (&wide, 11.25, 4.10)] {
+            let r = drop_radius(cfg, mass) / cfg.sph.h;
+            assert!((r - want).abs() < 0.01, "{mass} mg: {r} supports");
+        }
+        let thesis3 = Config::defaults(3).unwrap();
+        assert_eq!(
+            laplace_masses(&thesis3, &plan),
+            vec![10.0, 20.0, 40.0, 80.0]
         );
-        let mut wide3 = Config::defaults(3).unwrap();
+        let mut wide3 = thesis3.clone();
         let dx = wide3.dx();
         (wide3.sph.h_over_dx, wide3.sph.h) = (3.0, 3.0 * dx);
-        assert!((laplace_masses(&wide3, &[4.0])[0] - 13.5).abs() < 1e-9);
+        assert_eq!(
+            laplace_masses(&wide3, &plan),
+            vec![33.75, 67.5, 135.0, 270.0]
+        );
+        for (cfg, mass, want) in [
+            (&thesis3, 5.0, 2.65),
+            (&thesis3, 10.0, 3.35),
+            (&wide3, 33.75, 3.34),
+        ] {
+            let r = drop_radius(cfg, mass) / cfg.sph.h;
+            assert!((r - want).abs() < 0.01, "{mass} mg: {r} supports");
+        }
+        // the smallest mass decides, wherever it stands in the list, and one wide enough keeps
+        // every mass
+        assert_eq!(laplace_masses(&thesis3, &[20.0, 5.0]), vec![40.0, 10.0]);
+        assert_eq!(laplace_masses(&thesis3, &[40.0, 80.0]), vec![40.0, 80.0]);
     }
 
     const THESIS: PairProfile = PairProfile::Thesis(ThesisCos);
