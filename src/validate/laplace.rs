@@ -557,7 +557,7 @@ fn pressure_line(inv_r: &[f64], p: &[f64], se: &[f64]) -> LineFit {
             r2,
             intercept_se,
             slope_se,
-            chi2_nu: f64::NAN,
+            ..LineFit::NAN
         }
     })
 }

@@ -202,16 +202,20 @@ pub fn laplace_seeds_of_folders(
             ));
         }
         for (seed, drops) in each {
-            let k = match gathered.iter().position(|(s, _, _)| *s == seed) {
+            let k = match gathered.iter().position(|g| g.seed == seed) {
                 Some(k) => k,
                 None => {
-                    let mut at_seed = cfg.clone();
-                    at_seed.scene.seed = seed;
-                    gathered.push((seed, at_seed, Vec::new()));
+                    let mut config = cfg.clone();
+                    config.scene.seed = seed;
+                    gathered.push(Gathered {
+                        seed,
+                        config,
+                        drops: Vec::new(),
+                    });
                     gathered.len() - 1
                 }
             };
-            let kept = &mut gathered[k].2;
+            let kept = &mut gathered[k].drops;
             for d in drops {
                 if masses.is_some_and(|m| !m.iter().any(|&m| same(m, d.mass_mg))) {
                     continue;
@@ -235,7 +239,7 @@ pub fn laplace_seeds_of_folders(
         Some(m) => m.to_vec(),
         None => gathered
             .first()
-            .map(|(_, _, d)| d.iter().map(|(d, _)| d.mass_mg).collect())
+            .map(|g| g.drops.iter().map(|(d, _)| d.mass_mg).collect())
             .unwrap_or_default(),
     };
     want.sort_by(f64::total_cmp);
@@ -243,7 +247,8 @@ pub fn laplace_seeds_of_folders(
         return Err("a line through the centre pressures needs at least two drop masses".into());
     }
     let (mut seeds, mut runs, mut dim) = (Vec::new(), Vec::new(), 0);
-    for (seed, cfg, mut kept) in gathered {
+    for g in gathered {
+        let (seed, cfg, mut kept) = (g.seed, g.config, g.drops);
         kept.sort_by(|a, b| a.0.mass_mg.total_cmp(&b.0.mass_mg));
         let have: Vec<f64> = kept.iter().map(|(d, _)| d.mass_mg).collect();
         if have.len() != want.len() || !have.iter().zip(&want).all(|(&a, &b)| same(a, b)) {
@@ -265,7 +270,8 @@ pub fn laplace_seeds_of_folders(
 }
 
 /// Whether two saved drops are one run: every field of their records equal but the mass's last
-/// digits (a plan's scaled 16.874999999999993 mg against 16.875 given).
+/// digits (a saved record of an unrounded scaled plan mass, 16.874999999999993 mg, against 16.875
+/// given).
 fn same_run(a: &FreeDrop, b: &FreeDrop) -> bool {
     let record = |d: &FreeDrop| {
         let mut v = serde_json::to_value(d).expect("serialises");
@@ -275,9 +281,14 @@ fn same_run(a: &FreeDrop, b: &FreeDrop) -> bool {
     record(a) == record(b)
 }
 
-/// A seed's drops gathered from saved folders: the seed, its parameter set, and each drop with
-/// the folder it came from.
-type Gathered<'a> = (u64, Config, Vec<(FreeDrop, &'a std::path::Path)>);
+/// A seed's drops gathered from saved folders.
+struct Gathered<'a> {
+    seed: u64,
+    /// the parameter set at this seed
+    config: Config,
+    /// each drop with the folder it came from
+    drops: Vec<(FreeDrop, &'a std::path::Path)>,
+}
 
 /// Each seed's free drops, with its seed.
 type SeedDrops = Vec<(u64, Vec<FreeDrop>)>;
