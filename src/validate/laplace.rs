@@ -612,6 +612,17 @@ fn scatter_note(chi2_nu: f64, se: f64, digits: usize, unit: &str) -> String {
     )
 }
 
+/// A line's σ against the energy route's σ_E, for its row's note ("" without a σ_E): the
+/// liquid's tension read independently of its centre pressures and of the mean-field formula,
+/// the second estimate a Laplace line may be judged against (the liquid issue's criterion).
+fn energy_note(lap: &Laplace, sigma: f64) -> String {
+    let e = lap.sigma_energy;
+    if !(e.is_finite() && e > 0.0 && sigma.is_finite()) {
+        return String::new();
+    }
+    format!("; {:.3} of the energy route's σ_E ({e:.4} N/m)", sigma / e)
+}
+
 /// The kinetic pressure's range over the drops, for the mechanical row's note ("" when no
 /// drop has one: a record of an older build).
 fn kinetic_note(lap: &Laplace) -> String {
@@ -652,13 +663,14 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}{}",
+            "{} of {} drops fitted (the stable ones, each weighted by 1/se²), r² = {:.3}; ± {:.4} N/m from the drops' sampling errors{}{}{}",
             lap.drops.iter().filter(|d| d.fitted()).count(),
             lap.drops.len(),
             lap.mech.r2,
             lap.mech.sigma_se,
             scatter_note(lap.mech.chi2_nu, lap.mech.sigma_se, 4, "N/m"),
-            kinetic_note(lap)
+            kinetic_note(lap),
+            energy_note(lap, sigma)
         ),
     ));
     let zero = &lap.mech_0;
@@ -669,10 +681,11 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "Laplace's law without an offset: the drops' P_mech R/(D − 1) weighted by 1/se², each, smallest first: {} of the mean field; ± {:.4} N/m from the drops' sampling errors{}; holds where the line's intercept vanishes (its row)",
+            "Laplace's law without an offset: the drops' P_mech R/(D − 1) weighted by 1/se², each, smallest first: {} of the mean field; ± {:.4} N/m from the drops' sampling errors{}{}; holds where the line's intercept vanishes (its row)",
             each_drop(lap, 3, |d| d.p_mech_pa * d.radius_m / (dim - 1) as f64 / lap.sigma_kb),
             zero.sigma_se,
             scatter_note(zero.chi2_nu, zero.sigma_se, 4, "N/m"),
+            energy_note(lap, zero.sigma),
         ),
     ));
     let st = &lap.mech_st;
@@ -685,14 +698,15 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "N/m",
             (0.9, 1.1),
             format!(
-                "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m{}; intercept {:.1} ± {:.1} Pa",
+                "δ = the drops' mean R − r_t = {:.2}Δx (each, smallest first: {}Δx), the depth at which the tension acts; r² = {:.3}; ± {:.4} N/m{}; intercept {:.1} ± {:.1} Pa{}",
                 lap.tension_depth_m / dx,
                 each_drop(lap, 2, |d| tension_depth(dim, d) / dx),
                 st.r2,
                 st.sigma_se,
                 scatter_note(st.chi2_nu, st.sigma_se, 4, "N/m"),
                 st.intercept_pa,
-                st.intercept_se_pa
+                st.intercept_se_pa,
+                energy_note(lap, st.sigma)
             ),
         ));
     }
@@ -703,8 +717,11 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "r² = {:.3}; ± {:.4} N/m from the drops' sampling errors; intercept {:.1} Pa (the bulk's cohesive compression)",
-            lap.eos.r2, lap.eos.sigma_se, lap.eos.intercept_pa
+            "r² = {:.3}; ± {:.4} N/m from the drops' sampling errors; intercept {:.1} Pa (the bulk's cohesive compression){}",
+            lap.eos.r2,
+            lap.eos.sigma_se,
+            lap.eos.intercept_pa,
+            energy_note(lap, lap.eos.sigma)
         ),
     ));
     checks.push(Check::ratio(
@@ -865,6 +882,54 @@ mod tests {
             tension_line(3, &[&none, &none], &[1.0; 2], &[1.0; 2])
                 .0
                 .is_nan()
+        );
+    }
+
+    /// Each Laplace line's row gives its σ as a multiple of the energy route's σ_E too (the
+    /// largest drop's), and says nothing of it without one.
+    #[test]
+    fn the_laplace_lines_are_read_against_the_energy_route_too() {
+        let base = Config::defaults(3).unwrap();
+        let t = 0.07;
+        let drops: Vec<FreeDrop> = [1.2e-3, 1.6e-3, 2.4e-3]
+            .iter()
+            .map(|&r| FreeDrop {
+                sigma_energy: t / 1.25,
+                p_eos_pa: 1000.0 + 2.0 * t / r,
+                p_eos_se_pa: 1.0,
+                ..drop_held_at(3, r, t, 0.0, 1.0)
+            })
+            .collect();
+        let lines = [
+            "(Laplace fit)",
+            "through the origin",
+            "surface of tension",
+            "EOS centre",
+        ];
+        let lap = Laplace::of_drops(drops.clone(), &base);
+        let checks = laplace_checks(&lap, 3);
+        for name in lines {
+            let c = checks.iter().find(|c| c.check.contains(name)).expect(name);
+            assert!(
+                c.note
+                    .contains("; 1.250 of the energy route's σ_E (0.0560 N/m)"),
+                "{name}: {}",
+                c.note
+            );
+        }
+        let without: Vec<FreeDrop> = drops
+            .into_iter()
+            .map(|d| FreeDrop {
+                sigma_energy: f64::NAN,
+                ..d
+            })
+            .collect();
+        let lap = Laplace::of_drops(without, &base);
+        assert!(
+            laplace_checks(&lap, 3)
+                .iter()
+                .all(|c| !c.note.contains("σ_E (")),
+            "no σ_E, no comparison"
         );
     }
 
