@@ -164,8 +164,8 @@ impl Plan {
 }
 
 /// The smallest radius, in kernel supports h, that the plan's free drops keep. A 3D drop of
-/// 2.65h (the thesis's 5 mg, scaled) reads its centre 14–17 % above the pressure its surface
-/// holds at every seed of five, and its tensor's normal pressure depends on the radius it is
+/// 2.65h (the thesis's 5 mg, scaled) reads its centre 16–18 % above the pressure its surface
+/// holds at every seed of five (P_N(R/2)/P_mech 0.845–0.864), and its tensor's normal pressure depends on the radius it is
 /// read at: it has no isotropic bulk inside; one of 3.4h reads the same normal pressure at
 /// 0.25, 0.35 and 0.5 of its radius, and over drops from 3.4h to 6.7h the seeds' mean of the
 /// line through their centre pressures lies within 10 % of the mean-field σ (docs/physics.md,
