@@ -165,11 +165,11 @@ impl Plan {
 
 /// The smallest radius, in kernel supports h, that the plan's free drops keep. A 3D drop of
 /// 2.65h (the thesis's 5 mg, scaled) reads its centre 16–18 % above the pressure its surface
-/// holds at every seed of five (P_N(R/2)/P_mech 0.845–0.864), and its tensor's normal pressure depends on the radius it is
-/// read at: it has no isotropic bulk inside; one of 3.4h reads the same normal pressure at
-/// 0.25, 0.35 and 0.5 of its radius, and over drops from 3.4h to 6.7h the seeds' mean of the
-/// line through their centre pressures lies within 10 % of the mean-field σ (docs/physics.md,
-/// findings 31, 34).
+/// holds at every seed of five (P_N(R/2)/P_mech 0.845–0.864), and its tensor's normal
+/// pressure depends on the radius it is read at: it has no isotropic bulk inside; one of 3.4h
+/// reads the same normal pressure at 0.25, 0.35 and 0.5 of its radius, and over drops from
+/// 3.4h to 6.7h the seeds' mean of the lines through their centre pressures lies within 10 %
+/// of the mean-field σ (six seeds; docs/physics.md, findings 31, 34).
 pub const LAPLACE_MIN_RADIUS_H: f64 = 3.0;
 
 /// The plan's Laplace masses, chosen for the thesis's support h = 2Δx, scaled by (h / 2Δx)^D for
@@ -184,7 +184,7 @@ pub fn laplace_masses(base: &Config, masses: &[f64]) -> Vec<f64> {
     let wider = (base.sph.h / base.dx() / 2.0).max(1.0);
     let mut scale = wider.powi(base.scene.dim as i32);
     if let Some(smallest) = masses.iter().copied().reduce(f64::min) {
-        // ten doublings at most (a mass of no particles never reaches it)
+        // ten doublings at most: a radius that is not a number never reaches the bound
         for _ in 0..10 {
             if drop_radius(base, smallest * scale) >= LAPLACE_MIN_RADIUS_H * base.sph.h {
                 break;
