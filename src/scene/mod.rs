@@ -43,6 +43,17 @@ pub fn particle_count(dim: usize, mass_mg: f64, particle_mass_kg: f64) -> usize 
     }
 }
 
+/// The fluid particles `scene::build` makes for this configuration: `scene.n_particles` where
+/// it is set, else [`particle_count`] of `scene.mass_mg`. The one count every measurement that
+/// needs a run's particle number (a free drop's radius, a cap's contact radius) asks.
+pub fn fluid_count(cfg: &Config) -> usize {
+    if cfg.scene.n_particles > 0 {
+        cfg.scene.n_particles
+    } else {
+        particle_count(cfg.scene.dim, cfg.scene.mass_mg, cfg.scene.particle_mass_kg)
+    }
+}
+
 /// How far the drop's particles may weigh from `scene.mass_mg` before [`mass_mismatch`] warns:
 /// the thesis's own counts sit within 1.5 % of M/m, the named files that change the particle
 /// mass within 4.5 %.
@@ -388,11 +399,7 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
     assert_eq!(cfg.scene.dim, D, "scene built for the wrong dimension");
     let dx = cfg.dx();
     let h = cfg.sph.h;
-    let n = if cfg.scene.n_particles > 0 {
-        cfg.scene.n_particles
-    } else {
-        particle_count(D, cfg.scene.mass_mg, cfg.scene.particle_mass_kg)
-    };
+    let n = fluid_count(cfg);
     if n < 2 {
         return Err(ConfigError::Invalid(format!(
             "scene: {} mg gives {n} particle(s); at least 2 are needed",
@@ -540,6 +547,30 @@ mod tests {
         off.scene.mass_mg = 12.0;
         off.scene.particle_mass_kg *= 1.04;
         assert_eq!(mass_mismatch(&off), None, "round(M/m) weighs the drop");
+    }
+
+    /// The count measurements ask is the one the scene is built with, with and without a set
+    /// `scene.n_particles`, in both dimensions and both starts.
+    #[test]
+    fn the_fluid_count_is_the_built_count() {
+        for dim in [2, 3] {
+            for (mass, set) in [(10.0, 0), (12.5, 0), (10.0, 777)] {
+                for start in [StartShape::Block, StartShape::Cap] {
+                    let mut cfg = Config::defaults(dim).unwrap();
+                    (cfg.scene.mass_mg, cfg.scene.n_particles, cfg.scene.start) =
+                        (mass, set, start);
+                    let n = if dim == 2 {
+                        build::<2>(&cfg).unwrap().fluid.len()
+                    } else {
+                        build::<3>(&cfg).unwrap().fluid.len()
+                    };
+                    assert_eq!(fluid_count(&cfg), n, "{dim}D {mass} mg, n_particles {set}");
+                    if set > 0 {
+                        assert_eq!(n, set);
+                    }
+                }
+            }
+        }
     }
 
     /// the same for the same seed.

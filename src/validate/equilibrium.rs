@@ -285,9 +285,12 @@ impl EquilibriumTask {
     /// volume (area per unit depth in 2D), n·m/ρ₀, as a cap.
     fn contact_radius_m(&self, theta_deg: f64) -> f64 {
         let c = &self.cfg;
-        let m = c.scene.particle_mass_kg;
-        let n = crate::scene::particle_count(c.scene.dim, c.scene.mass_mg, m);
-        cap_contact_radius(c.scene.dim, n as f64 * m / c.fluid.rho0, theta_deg)
+        let n = crate::scene::fluid_count(c);
+        cap_contact_radius(
+            c.scene.dim,
+            n as f64 * c.scene.particle_mass_kg / c.fluid.rho0,
+            theta_deg,
+        )
     }
 }
 

@@ -200,12 +200,12 @@ pub fn laplace_masses(base: &Config, masses: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The equivalent radius (m) of a free drop of `mass_mg` made from `base`: its particle count
-/// ([`crate::scene::particle_count`]) at the base's particle mass and ρ₀.
+/// The equivalent radius (m) of a free drop of `mass_mg` made from `base`: the particles its
+/// scene is built with ([`crate::scene::fluid_count`]) at the base's particle mass and ρ₀.
 pub fn drop_radius(base: &Config, mass_mg: f64) -> f64 {
-    let dim = base.scene.dim;
-    let n = crate::scene::particle_count(dim, mass_mg, base.scene.particle_mass_kg);
-    laplace::equivalent_radius(dim, n, base)
+    let mut c = base.clone();
+    c.scene.mass_mg = mass_mg;
+    laplace::equivalent_radius(c.scene.dim, crate::scene::fluid_count(&c), base)
 }
 
 /// Everything a validation measured, with its table.
@@ -327,6 +327,14 @@ fn plan_laplace(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<(Laplace, Option<LaplaceSeeds>), String> {
+    if base.scene.n_particles > 0 {
+        return Err(format!(
+            "scene.n_particles = {} gives every drop that count, and a validation runs drops of \
+             several masses (free drops, equilibrium caps, droplets on the wall); leave it at 0 \
+             so that each mass sets its count (scene.particle_mass_kg sets the resolution)",
+            base.scene.n_particles
+        ));
+    }
     let masses = match &plan.laplace_masses_as_run {
         Some(m) => m.clone(),
         None => laplace_masses(base, &plan.laplace_masses),
@@ -372,6 +380,29 @@ fn one_kept<W: crate::farm::Work + Clone>(
 mod tests {
     use super::*;
     use crate::sph::pairwise::ThesisCos;
+
+    /// A set count would make every drop of the plan one size: both jobs refuse it, naming the
+    /// key, before they run anything.
+    #[test]
+    fn a_fixed_particle_count_is_refused() {
+        for dim in [2, 3] {
+            let mut cfg = Config::defaults(dim).unwrap();
+            cfg.scene.n_particles = 500;
+            let plan = Plan::new(true);
+            for e in [
+                validate(&cfg, &plan, None).unwrap_err(),
+                validate_laplace(&cfg, &plan, None).unwrap_err(),
+            ] {
+                assert!(e.contains("scene.n_particles = 500"), "{e}");
+                assert!(e.contains("leave it at 0"), "{e}");
+            }
+        }
+        // the radius of a mass is that of the count its scene is built with
+        let mut c = Config::defaults(3).unwrap();
+        let free = drop_radius(&c, 10.0);
+        c.scene.n_particles = 8 * crate::scene::particle_count(3, 10.0, c.scene.particle_mass_kg);
+        assert!((drop_radius(&c, 10.0) / free - 2.0).abs() < 1e-12);
+    }
 
     #[test]
     fn laplace_masses_keep_the_radius_in_supports() {
