@@ -649,6 +649,29 @@ pub fn smallest_jump(lap: &Laplace, dim: usize) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The names of the Laplace rows, shared by one run's rows ([`laplace_checks`]) and the rows
+/// over seeds (`laplace_seeds::ROUTES`), which add ", mean over N seeds".
+pub mod row {
+    /// the mechanical centre pressures against 1/R
+    pub const MECH_LINE: &str =
+        "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ";
+    /// the same pressures through the origin
+    pub const MECH_ORIGIN: &str = "σ_eff from the mechanical centre pressure through the origin, P = (D − 1)σ/R / mean-field σ";
+    /// the same pressures against the surface of tension
+    pub const MECH_TENSION_SURFACE: &str = "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ";
+    /// the EOS centre pressures against 1/R
+    pub const EOS_LINE: &str = "σ_eff from the EOS centre pressure / mean-field σ";
+    /// the energy route's σ_E
+    pub const ENERGY_ROUTE: &str =
+        "σ_eff from the free drops' surface energy (energy route) / mean-field σ";
+    /// the virial route's σ_V
+    pub const VIRIAL_ROUTE: &str =
+        "σ_eff from the free drops' pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ";
+    /// the mechanical line's intercept
+    pub const MECH_INTERCEPT: &str =
+        "intercept of the mechanical pressure fit / smallest Laplace jump";
+}
+
 /// The Laplace check's rows: σ_eff from the mechanical centre pressures (the line against 1/R,
 /// the line through the origin, the line against the surface of tension) and the EOS ones
 /// against the mean-field σ, the mechanical fit's intercept against the smallest Laplace
@@ -657,7 +680,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     let mut checks = Vec::new();
     let sigma = lap.mech.sigma;
     checks.push(Check::ratio(
-        "σ_eff from the mechanical centre pressure (Laplace fit) / mean-field σ",
+        row::MECH_LINE,
         sigma,
         lap.sigma_kb,
         "N/m",
@@ -675,7 +698,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     ));
     let zero = &lap.mech_0;
     checks.push(Check::ratio(
-        "σ_eff from the mechanical centre pressure through the origin, P = (D − 1)σ/R / mean-field σ",
+        row::MECH_ORIGIN,
         zero.sigma,
         lap.sigma_kb,
         "N/m",
@@ -692,7 +715,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
     if st.sigma.is_finite() {
         let dx = lap.dx_m;
         checks.push(Check::ratio(
-            "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
+            row::MECH_TENSION_SURFACE,
             st.sigma,
             lap.sigma_kb,
             "N/m",
@@ -711,7 +734,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         ));
     }
     checks.push(Check::ratio(
-        "σ_eff from the EOS centre pressure / mean-field σ",
+        row::EOS_LINE,
         lap.eos.sigma,
         lap.sigma_kb,
         "N/m",
@@ -725,7 +748,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         ),
     ));
     checks.push(Check::ratio(
-        "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
+        row::ENERGY_ROUTE,
         lap.sigma_energy,
         lap.sigma_kb,
         "N/m",
@@ -736,7 +759,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         ),
     ));
     checks.push(Check::ratio(
-        "σ_eff from the free drops' pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
+        row::VIRIAL_ROUTE,
         lap.sigma_virial,
         lap.sigma_kb,
         "N/m",
@@ -777,7 +800,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         ));
     }
     checks.push(Check::within(
-        "intercept of the mechanical pressure fit / smallest Laplace jump",
+        row::MECH_INTERCEPT,
         lap.mech.intercept_pa / smallest_jump(lap, dim),
         (-0.1, 0.1),
         format!(
@@ -887,6 +910,25 @@ mod tests {
 
     /// Each Laplace line's row gives its σ as a multiple of the energy route's σ_E too (the
     /// largest drop's), and says nothing of it without one.
+    /// Every route read over seeds is one row of a single run's table, by the same name, so a
+    /// seed row and the run's row it averages are found by one string.
+    #[test]
+    fn each_route_over_seeds_names_a_row_of_one_run() {
+        let base = Config::defaults(3).unwrap();
+        let drops = [1.2e-3, 1.6e-3, 2.4e-3]
+            .iter()
+            .map(|&r| FreeDrop {
+                sigma_energy: 0.05,
+                ..drop_held_at(3, r, 0.07, 1e-4, 1.0)
+            })
+            .collect();
+        let checks = laplace_checks(&Laplace::of_drops(drops, &base), 3);
+        for route in &super::super::laplace_seeds::ROUTES {
+            let n = checks.iter().filter(|c| c.check == route.name).count();
+            assert_eq!(n, 1, "{}", route.name);
+        }
+    }
+
     #[test]
     fn the_laplace_lines_are_read_against_the_energy_route_too() {
         let base = Config::defaults(3).unwrap();
@@ -901,15 +943,15 @@ mod tests {
             })
             .collect();
         let lines = [
-            "(Laplace fit)",
-            "through the origin",
-            "surface of tension",
-            "EOS centre",
+            row::MECH_LINE,
+            row::MECH_ORIGIN,
+            row::MECH_TENSION_SURFACE,
+            row::EOS_LINE,
         ];
         let lap = Laplace::of_drops(drops.clone(), &base);
         let checks = laplace_checks(&lap, 3);
         for name in lines {
-            let c = checks.iter().find(|c| c.check.contains(name)).expect(name);
+            let c = checks.iter().find(|c| c.check == name).expect(name);
             assert!(
                 c.note
                     .contains("; 1.250 of the energy route's σ_E (0.0560 N/m)"),

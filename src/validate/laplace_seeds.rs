@@ -64,32 +64,22 @@ impl Route {
 /// the mean-field σ (the 10 %), and the mechanical line's intercept against the
 /// smallest Laplace jump (below 10 % of it).
 pub const ROUTES: [Route; 7] = [
-    Route::tension(
-        "σ_eff from the mechanical centre pressure (Laplace fit against 1/R) / mean-field σ",
-        |l, _| l.mech.sigma / l.sigma_kb,
-    ),
-    Route::tension(
-        "σ_eff from the mechanical centre pressure through the origin, P = (D − 1)σ/R / mean-field σ",
-        |l, _| l.mech_0.sigma / l.sigma_kb,
-    ),
-    Route::tension(
-        "σ_eff from the mechanical centre pressure against the surface of tension 1/(R − δ) / mean-field σ",
-        |l, _| l.mech_st.sigma / l.sigma_kb,
-    ),
-    Route::tension(
-        "σ_eff from the EOS centre pressure / mean-field σ",
-        |l, _| l.eos.sigma / l.sigma_kb,
-    ),
-    Route::tension(
-        "σ_eff from the free drops' surface energy (energy route) / mean-field σ",
-        |l, _| l.sigma_energy / l.sigma_kb,
-    ),
-    Route::tension(
-        "σ_eff from the pressure tensor ∫(P_N − P_T) (virial route) / mean-field σ",
-        |l, _| l.sigma_virial / l.sigma_kb,
-    ),
+    Route::tension(laplace::row::MECH_LINE, |l, _| l.mech.sigma / l.sigma_kb),
+    Route::tension(laplace::row::MECH_ORIGIN, |l, _| {
+        l.mech_0.sigma / l.sigma_kb
+    }),
+    Route::tension(laplace::row::MECH_TENSION_SURFACE, |l, _| {
+        l.mech_st.sigma / l.sigma_kb
+    }),
+    Route::tension(laplace::row::EOS_LINE, |l, _| l.eos.sigma / l.sigma_kb),
+    Route::tension(laplace::row::ENERGY_ROUTE, |l, _| {
+        l.sigma_energy / l.sigma_kb
+    }),
+    Route::tension(laplace::row::VIRIAL_ROUTE, |l, _| {
+        l.sigma_virial / l.sigma_kb
+    }),
     Route {
-        name: "intercept of the mechanical pressure fit / smallest Laplace jump",
+        name: laplace::row::MECH_INTERCEPT,
         read: |l, dim| l.mech.intercept_pa / smallest_jump(l, dim),
         band: (-0.1, 0.1),
         tension: false,
