@@ -908,8 +908,6 @@ mod tests {
         );
     }
 
-    /// Each Laplace line's row gives its σ as a multiple of the energy route's σ_E too (the
-    /// largest drop's), and says nothing of it without one.
     /// Every route read over seeds is one row of a single run's table, by the same name, so a
     /// seed row and the run's row it averages are found by one string.
     #[test]
@@ -929,6 +927,8 @@ mod tests {
         }
     }
 
+    /// Each Laplace line's row gives its σ as a multiple of the energy route's σ_E too (the
+    /// largest drop's), and says nothing of it without one.
     #[test]
     fn the_laplace_lines_are_read_against_the_energy_route_too() {
         let base = Config::defaults(3).unwrap();
