@@ -169,7 +169,7 @@ impl Plan {
 /// pressure depends on the radius it is read at: it has no isotropic bulk inside; one of 3.4h
 /// reads the same normal pressure at 0.25, 0.35 and 0.5 of its radius, and over drops from
 /// 3.4h to 6.7h the seeds' mean of the lines through their centre pressures lies within 10 %
-/// of the mean-field σ (six seeds; docs/physics.md, findings 31, 34).
+/// of the mean-field σ (seven seeds; docs/physics.md, findings 31, 34).
 pub const LAPLACE_MIN_RADIUS_H: f64 = 3.0;
 
 /// The plan's Laplace masses, chosen for the thesis's support h = 2Δx, scaled by (h / 2Δx)^D for
