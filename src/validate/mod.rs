@@ -208,6 +208,22 @@ pub fn drop_radius(base: &Config, mass_mg: f64) -> f64 {
     laplace::equivalent_radius(c.scene.dim, crate::scene::fluid_count(&c), base)
 }
 
+/// The refusal every validation job over several masses (`validate`, `validate --laplace`,
+/// `validate --rayleigh`) starts with: a set `scene.n_particles` would give each of its drops
+/// that one count, whatever the mass.
+pub(crate) fn one_count_per_mass(base: &Config) -> Result<(), String> {
+    if base.scene.n_particles > 0 {
+        return Err(format!(
+            "scene.n_particles = {} gives every drop that count, and a validation runs drops of \
+             several masses (free drops, equilibrium caps, droplets on the wall, a Rayleigh \
+             sweep's); leave it at 0 so that each mass sets its count (scene.particle_mass_kg \
+             sets the resolution)",
+            base.scene.n_particles
+        ));
+    }
+    Ok(())
+}
+
 /// Everything a validation measured, with its table.
 #[derive(Clone, Debug, Serialize)]
 pub struct Validation {
@@ -250,6 +266,7 @@ pub fn validate(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<Validation, String> {
+    one_count_per_mass(base)?;
     let dim = base.scene.dim;
     let rho0 = base.fluid.rho0;
     let (lap, seeds) = plan_laplace(base, plan, answers)?;
@@ -327,14 +344,6 @@ fn plan_laplace(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<(Laplace, Option<LaplaceSeeds>), String> {
-    if base.scene.n_particles > 0 {
-        return Err(format!(
-            "scene.n_particles = {} gives every drop that count, and a validation runs drops of \
-             several masses (free drops, equilibrium caps, droplets on the wall); leave it at 0 \
-             so that each mass sets its count (scene.particle_mass_kg sets the resolution)",
-            base.scene.n_particles
-        ));
-    }
     let masses = match &plan.laplace_masses_as_run {
         Some(m) => m.clone(),
         None => laplace_masses(base, &plan.laplace_masses),
@@ -352,6 +361,7 @@ pub fn validate_laplace(
     plan: &Plan,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<Validation, String> {
+    one_count_per_mass(base)?;
     let (lap, seeds) = plan_laplace(base, plan, answers)?;
     let mut checks = laplace_checks(&lap, base.scene.dim);
     checks.extend(seeds.iter().flat_map(laplace_seed_checks));
@@ -381,8 +391,8 @@ mod tests {
     use super::*;
     use crate::sph::pairwise::ThesisCos;
 
-    /// A set count would make every drop of the plan one size: both jobs refuse it, naming the
-    /// key, before they run anything.
+    /// A set count would make every drop of the plan one size: the three jobs over several
+    /// masses refuse it, naming the key, before they run anything.
     #[test]
     fn a_fixed_particle_count_is_refused() {
         for dim in [2, 3] {
@@ -392,6 +402,7 @@ mod tests {
             for e in [
                 validate(&cfg, &plan, None).unwrap_err(),
                 validate_laplace(&cfg, &plan, None).unwrap_err(),
+                rayleigh_sweep(&cfg, &plan, &[10.0, 20.0], &[1.0], 8.0, None).unwrap_err(),
             ] {
                 assert!(e.contains("scene.n_particles = 500"), "{e}");
                 assert!(e.contains("leave it at 0"), "{e}");

@@ -133,6 +133,7 @@ pub fn rayleigh_sweep(
     periods: f64,
     answers: Option<&crate::farm::Answers>,
 ) -> Result<RayleighSweep, String> {
+    one_count_per_mass(base)?;
     let sigma_kb = mean_field_sigma(base).unwrap_or(f64::NAN);
     if !(periods.is_finite() && periods > 0.0) {
         return Err(format!(
