@@ -73,12 +73,24 @@ pub fn load_cases(path: &Path) -> Result<Vec<CaseDef>, String> {
     Ok(f.case)
 }
 
-/// A case ready to run: its configuration resolved against the cases file's folder.
+/// A case ready to run: its configuration resolved against the cases file's folder. Refused
+/// when a set `scene.n_particles` would give each of the case's masses that one count.
 pub fn resolve(def: &CaseDef, cases_file: &Path) -> Result<Config, String> {
     let dir = cases_file.parent().unwrap_or(Path::new("."));
     let file = dir.join(&def.config);
-    Config::resolve(Some(def.dim), Some(&file), &def.set)
-        .map_err(|e| format!("case `{}`: {e}", def.name))
+    let cfg = Config::resolve(Some(def.dim), Some(&file), &def.set)
+        .map_err(|e| format!("case `{}`: {e}", def.name))?;
+    if crate::scene::several(&def.masses) {
+        crate::scene::one_count_per_mass(
+            &cfg,
+            &format!(
+                "case `{}` runs a drop of each mass ({})",
+                def.name,
+                crate::scene::mass_list(&def.masses)
+            ),
+        )?;
+    }
+    Ok(cfg)
 }
 
 /// One mass of a case as it came out.

@@ -383,8 +383,30 @@ impl crate::farm::Work for StressTask {
     }
 }
 
+/// The refusal of a base whose set `scene.n_particles` would give every run of the plan's mass
+/// sweep ([`plan`]'s "mass" runs, which set `scene.mass_mg`) that one count
+/// ([`crate::scene::one_count_per_mass`]).
+pub fn one_count_per_mass(base: &Config, runs: &[StressRun]) -> Result<(), String> {
+    let masses: Vec<&str> = runs
+        .iter()
+        .filter(|r| r.sweep == "mass")
+        .map(|r| r.label.as_str())
+        .collect();
+    if masses.len() < 2 {
+        return Ok(());
+    }
+    crate::scene::one_count_per_mass(
+        base,
+        &format!(
+            "the stress map's mass sweep runs a drop of each mass ({})",
+            masses.join(", ")
+        ),
+    )
+}
+
 /// Run every planned case on the farm (in parallel), in plan order; the base file is read here
-/// once (an error if it cannot be). With `answers`, each finished case is kept there and one kept
+/// once (an error if it cannot be, or if its set `scene.n_particles` would give every run of
+/// the mass sweep one count). With `answers`, each finished case is kept there and one kept
 /// before is not run again.
 pub fn run_all(
     base_sets: &[String],
@@ -400,6 +422,10 @@ pub fn run_all(
         )),
         None => None,
     };
+    let named = file.as_ref().map(|(n, t)| (n.as_str(), t.as_str()));
+    if let Ok(c) = Config::resolve_text(Some(dim), named, base_sets) {
+        one_count_per_mass(&c, runs)?;
+    }
     let tasks: Vec<StressTask> = runs
         .iter()
         .map(|r| StressTask {
@@ -467,6 +493,32 @@ pub fn write(out: &Path, rows: &[StressOutcome], title: &str) -> Result<(), Stri
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_set_particle_count_is_refused_where_the_mass_sweep_runs() {
+        let mut c = Config::defaults(2).unwrap();
+        let runs = plan(2, true);
+        assert_eq!(one_count_per_mass(&c, &runs), Ok(()));
+        c.scene.n_particles = 500;
+        let e = one_count_per_mass(&c, &runs).unwrap_err();
+        assert!(
+            e.contains("scene.n_particles = 500") && e.contains("(10 mg, 60 mg)"),
+            "{e}"
+        );
+        // without a mass sweep every run is of the base's one mass and keeps its count
+        let others: Vec<StressRun> = runs.into_iter().filter(|r| r.sweep != "mass").collect();
+        assert_eq!(one_count_per_mass(&c, &others), Ok(()));
+        // the library job refuses before it runs anything
+        let e = run_all(
+            &["scene.n_particles=500".into()],
+            None,
+            2,
+            &plan(2, true),
+            None,
+        )
+        .unwrap_err();
+        assert!(e.contains("mass sweep"), "{e}");
+    }
 
     fn samples(ke: &[f64]) -> Vec<Sample> {
         ke.iter()

@@ -61,7 +61,8 @@ pub struct Progress<'a> {
 
 impl CalibrateJob {
     /// The masses fitted: those named and not held out. Errors for a mass without data or a job
-    /// with nothing left to fit, a budget or seed count of 0.
+    /// with nothing left to fit, a budget or seed count of 0, and a base whose set
+    /// `scene.n_particles` would give every mass run one count.
     pub fn fitted(&self) -> Result<Vec<f64>, String> {
         if self.seeds == 0 {
             return Err("--seeds must be at least 1".into());
@@ -99,6 +100,16 @@ impl CalibrateJob {
             .collect();
         if fit.is_empty() {
             return Err("every mass is held out: nothing left to fit".into());
+        }
+        let runs: Vec<f64> = fit.iter().chain(&self.holdout).copied().collect();
+        if crate::scene::several(&runs) {
+            crate::scene::one_count_per_mass(
+                &self.base,
+                &format!(
+                    "a calibration runs a drop of each mass ({})",
+                    crate::scene::mass_list(&runs)
+                ),
+            )?;
         }
         self.space.validate()?;
         Ok(fit)

@@ -47,10 +47,14 @@ pub fn stress(a: StressArgs) -> ExitCode {
     ];
     base.extend(a.opts.sets.iter().cloned());
     // the base itself must be valid; a sweep point that is not is reported, not fatal
-    if let Err(e) = dropcal::config::Config::resolve(Some(dim), a.opts.config.as_deref(), &base) {
+    let cfg = match dropcal::config::Config::resolve(Some(dim), a.opts.config.as_deref(), &base) {
+        Ok(c) => c,
+        Err(e) => return input_error(e),
+    };
+    let runs = stress::plan(dim, a.quick);
+    if let Err(e) = stress::one_count_per_mass(&cfg, &runs) {
         return input_error(e);
     }
-    let runs = stress::plan(dim, a.quick);
     let out = a
         .out
         .clone()

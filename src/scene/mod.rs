@@ -54,6 +54,34 @@ pub fn fluid_count(cfg: &Config) -> usize {
     }
 }
 
+/// The refusal a job that builds drops of several masses from one configuration starts with:
+/// a set `scene.n_particles` would give each of them that one count, whatever its mass (the
+/// count [`fluid_count`] reads), so the drops would differ only in their label. `job` says
+/// what the job runs ("a validation runs …", "calibrate fits 10, 30 mg"); a job of one mass
+/// does not call this, as a set count is how a 3D drop gets another mass at a particle mass.
+pub fn one_count_per_mass(cfg: &Config, job: &str) -> Result<(), String> {
+    if cfg.scene.n_particles > 0 {
+        return Err(format!(
+            "scene.n_particles = {} gives every drop that count, and {job}; leave it at 0 so \
+             that each mass sets its count (scene.particle_mass_kg sets the resolution)",
+            cfg.scene.n_particles
+        ));
+    }
+    Ok(())
+}
+
+/// The masses of `masses` as a list for a message ("10, 15, 30 mg").
+pub fn mass_list(masses: &[f64]) -> String {
+    let ms: Vec<String> = masses.iter().map(|m| m.to_string()).collect();
+    format!("{} mg", ms.join(", "))
+}
+
+/// Whether `masses` holds more than one mass: the jobs that then build drops of several masses
+/// from one configuration call [`one_count_per_mass`].
+pub fn several(masses: &[f64]) -> bool {
+    masses.iter().any(|m| *m != masses[0])
+}
+
 /// How far the drop's particles may weigh from `scene.mass_mg` before [`mass_mismatch`] warns:
 /// the thesis's own counts sit within 1.5 % of M/m, the named files that change the particle
 /// mass within 4.5 %.
@@ -460,6 +488,18 @@ pub fn build<const D: usize>(cfg: &Config) -> Result<Scene<D>, ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_set_count_is_refused_for_several_masses_by_name() {
+        let mut cfg = Config::defaults(3).unwrap();
+        assert_eq!(one_count_per_mass(&cfg, "a job runs 10, 30 mg"), Ok(()));
+        cfg.scene.n_particles = 777;
+        let e = one_count_per_mass(&cfg, "a job runs 10, 30 mg").unwrap_err();
+        assert!(e.starts_with("scene.n_particles = 777 gives every drop that count, and a job runs 10, 30 mg; leave it at 0"), "{e}");
+        assert!(!several(&[]) && !several(&[10.0]) && !several(&[10.0, 10.0]));
+        assert!(several(&[10.0, 10.0, 12.5]));
+        assert_eq!(mass_list(&[10.0, 12.5, 30.0]), "10, 12.5, 30 mg");
+    }
 
     #[test]
     fn thesis_counts_and_exact_blocks() {

@@ -209,19 +209,13 @@ pub fn drop_radius(base: &Config, mass_mg: f64) -> f64 {
 }
 
 /// The refusal every validation job over several masses (`validate`, `validate --laplace`,
-/// `validate --rayleigh`) starts with: a set `scene.n_particles` would give each of its drops
-/// that one count, whatever the mass.
+/// `validate --rayleigh`) starts with ([`crate::scene::one_count_per_mass`]).
 pub(crate) fn one_count_per_mass(base: &Config) -> Result<(), String> {
-    if base.scene.n_particles > 0 {
-        return Err(format!(
-            "scene.n_particles = {} gives every drop that count, and a validation runs drops of \
-             several masses (free drops, equilibrium caps, droplets on the wall, a Rayleigh \
-             sweep's); leave it at 0 so that each mass sets its count (scene.particle_mass_kg \
-             sets the resolution)",
-            base.scene.n_particles
-        ));
-    }
-    Ok(())
+    crate::scene::one_count_per_mass(
+        base,
+        "a validation runs drops of several masses (free drops, equilibrium caps, droplets on \
+         the wall, a Rayleigh sweep's)",
+    )
 }
 
 /// Everything a validation measured, with its table.

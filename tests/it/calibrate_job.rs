@@ -104,6 +104,19 @@ fn the_job_rejects_what_it_cannot_fit_before_simulating() {
     job.budget = 0;
     assert!(job.fitted().unwrap_err().contains("--budget"));
     assert!(!job.out.join("summary.json").exists());
+    // a set particle count would make the fitted 10 mg and the held-out 30 mg one drop
+    let mut job = tiny_job("job-bad");
+    job.base.scene.n_particles = 500;
+    let e = job::run(&job, &mut |_| {}).unwrap_err();
+    assert!(
+        e.contains("scene.n_particles = 500") && e.contains("(10, 30 mg)"),
+        "{e}"
+    );
+    assert!(!job.out.exists(), "{e}: wrote {}", job.out.display());
+    // one mass run: the set count is that drop's own
+    job.holdout.clear();
+    job.masses = vec![10.0];
+    assert_eq!(job.fitted().unwrap(), vec![10.0]);
 }
 
 #[test]

@@ -109,6 +109,34 @@ fn bad_input_is_a_one_line_error_with_exit_code_2_and_writes_nothing() {
             "--bogus",
         ),
         (&["simulate", "--mass", "10", "--out", o], "--dim"),
+        // one set particle count for a job's several masses
+        (
+            &[
+                "calibrate",
+                "--dim",
+                "2",
+                "--masses",
+                "10,30",
+                "--set",
+                "scene.n_particles=500",
+                "--out",
+                o,
+            ],
+            "scene.n_particles = 500 gives every drop that count, and a calibration runs a drop of each mass (10, 30 mg)",
+        ),
+        (
+            &[
+                "stress",
+                "--dim",
+                "2",
+                "--quick",
+                "--set",
+                "scene.n_particles=500",
+                "--out",
+                o,
+            ],
+            "the stress map's mass sweep runs a drop of each mass (10 mg, 60 mg)",
+        ),
     ];
     for (args, needle) in cases {
         let (code, _, err) = dropcal(args);

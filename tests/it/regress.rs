@@ -175,6 +175,19 @@ fn bad_baselines_and_options_are_clear_errors() {
     );
     let (code, _, err) = regress(&paths, &["--tolerance", "-1"]);
     assert_eq!(code, 2, "{err}");
+    // a case of two masses whose configuration sets one particle count for both
+    std::fs::write(
+        &paths[0],
+        "[[case]]\nname = \"tiny\"\ndim = 2\nmasses = [10, 30]\nconfig = \"tiny.toml\"\nset = [\"scene.n_particles=500\"]\n",
+    )
+    .unwrap();
+    let (code, _, err) = regress(&paths, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("case `tiny` runs a drop of each mass (10, 30 mg)")
+            && err.contains("scene.n_particles = 500"),
+        "{err}"
+    );
     std::fs::write(&paths[0], "[[case]]\nname = 1\n").unwrap();
     let (code, _, err) = regress(&paths, &[]);
     assert_eq!(code, 2);
