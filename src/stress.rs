@@ -422,6 +422,7 @@ pub fn run_all(
         )),
         None => None,
     };
+    // a base that does not resolve fails in every task, each reported with its row
     let named = file.as_ref().map(|(n, t)| (n.as_str(), t.as_str()));
     if let Ok(c) = Config::resolve_text(Some(dim), named, base_sets) {
         one_count_per_mass(&c, runs)?;

@@ -57,8 +57,9 @@ pub fn fluid_count(cfg: &Config) -> usize {
 /// The refusal a job that builds drops of several masses from one configuration starts with:
 /// a set `scene.n_particles` would give each of them that one count, whatever its mass (the
 /// count [`fluid_count`] reads), so the drops would differ only in their label. `job` says
-/// what the job runs ("a validation runs …", "calibrate fits 10, 30 mg"); a job of one mass
-/// does not call this, as a set count is how a 3D drop gets another mass at a particle mass.
+/// what the job runs ("a validation runs …", "a calibration runs a drop of each mass (10,
+/// 30 mg)"); a job of one mass does not call this, as a set count is how a 3D drop gets
+/// another mass at a particle mass.
 pub fn one_count_per_mass(cfg: &Config, job: &str) -> Result<(), String> {
     if cfg.scene.n_particles > 0 {
         return Err(format!(

@@ -54,6 +54,7 @@ fn calibrate_expecting(args: &[&str], run: usize, stored: usize) -> String {
 fn bad_input_is_a_one_line_error_with_exit_code_2_and_writes_nothing() {
     let out = tmp("bad");
     let o = out.to_str().unwrap();
+    let one_count_calibration = tiny_calibration(o, &["--set", "scene.n_particles=500"]);
     let cases: &[(&[&str], &str)] = &[
         (
             &["simulate", "--dim", "2", "--mass", "-1", "--out", o],
@@ -111,17 +112,7 @@ fn bad_input_is_a_one_line_error_with_exit_code_2_and_writes_nothing() {
         (&["simulate", "--mass", "10", "--out", o], "--dim"),
         // one set particle count for a job's several masses
         (
-            &[
-                "calibrate",
-                "--dim",
-                "2",
-                "--masses",
-                "10,30",
-                "--set",
-                "scene.n_particles=500",
-                "--out",
-                o,
-            ],
+            &one_count_calibration,
             "scene.n_particles = 500 gives every drop that count, and a calibration runs a drop of each mass (10, 30 mg)",
         ),
         (
