@@ -3,6 +3,7 @@
 
     python3 imbalance.py [--seeds S1,S2,...] FOLDER...
     python3 imbalance.py --paired A[,A2...] B[,B2...]
+    python3 imbalance.py --contour [--seeds S1,S2,...] FOLDER...
 
 Each FOLDER holds a `validation.json` of `validate --laplace` (one seed, or several with
 `--seeds`: every seed's drops under `laplace_seeds.runs`). Prints, per drop mass, the number of
@@ -12,7 +13,10 @@ of one seed: the `seed` of its config.toml). Masses are matched to 1e-6 mg (olde
 33.749999999999986 for 33.75). With `--paired A B`: per mass, each seed's difference A - B of
 the imbalance (the same seed's start run two ways, e.g. at two time steps) and their mean +-
 standard error, over the seeds both sides hold (a side is a folder or comma-separated
-folders). Pure Python, on the committed records.
+folders). With `--contour` (records of a build that reads the tensor on the Irving-Kirkwood
+contour too): per mass, the imbalance with P_N(R/2) at the pairs' ends and on the contour, the
+contour's P_N(R/2)/P_mech, and sigma_V at the ends and on the contour against sigma_E (N/m).
+Pure Python, on the committed records.
 """
 import json
 import math
@@ -71,9 +75,35 @@ def paired(a, b):
         print(f"| {m:g} | {len(xs)} | {each} | {mu:+.2f} ± {se:.2f} |")
 
 
+def contour(by):
+    print(
+        "| mass (mg) | seeds | P_mech − P_N(R/2), ends (Pa) | on the contour (Pa) "
+        "| contour P_N(R/2) / P_mech | σ_V, ends (N/m) | σ_V on the contour (N/m) | σ_E (N/m) |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for m, ds in sorted(by.items()):
+        ds = [d for d in ds if d.get("p_normal_contour_pa") is not None]
+        if not ds:
+            continue
+        cols = [
+            mean_se([d["p_mech_pa"] - d["p_normal_pa"] for d in ds]),
+            mean_se([d["p_mech_pa"] - d["p_normal_contour_pa"] for d in ds]),
+            mean_se([d["p_normal_contour_pa"] / d["p_mech_pa"] for d in ds]),
+            mean_se([d["sigma_virial"] for d in ds]),
+            mean_se([d["sigma_virial_contour"] for d in ds]),
+            mean_se([d["sigma_energy"] for d in ds]),
+        ]
+        fmt = [".2f", ".2f", ".3f", ".4f", ".4f", ".4f"]
+        cells = " | ".join(f"{mu:{f}} ± {se:{f}}" for (mu, se), f in zip(cols, fmt))
+        print(f"| {m:g} | {len(ds)} | {cells} |")
+
+
 def main(argv):
     if argv[:1] == ["--paired"]:
         return paired(argv[1], argv[2])
+    with_contour = argv[:1] == ["--contour"]
+    if with_contour:
+        argv = argv[1:]
     only = None
     if argv[:1] == ["--seeds"]:
         only, argv = {int(x) for x in argv[1].split(",")}, argv[2:]
@@ -84,6 +114,8 @@ def main(argv):
                 if d.get("p_normal_pa") is None or not d.get("stable", True):
                     continue
                 by.setdefault(round(d["mass_mg"], 6), []).append(d)
+    if with_contour:
+        return contour(by)
     print("| mass (mg) | seeds | P_mech − P_N(R/2) (Pa) | P_mech (Pa) | P_N(R/2) (Pa) | P_kin (Pa) |")
     print("|---|---|---|---|---|---|")
     for m, ds in sorted(by.items()):

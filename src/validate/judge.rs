@@ -140,11 +140,11 @@ pub fn document(v: &Validation, quick: bool) -> String {
 /// and the tensor's normal pressure at R/2.
 pub fn free_drops_markdown(drops: &[FreeDrop]) -> String {
     let mut s = String::from(
-        "## The free drops\n\nCentre pressures: volume means (each particle weighted by m/ρ) over the particles within R/2 of the centre of mass, and means over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D of the leapfrog's staggered velocity; P_press would equal P_EOS if the discrete kernel identity held. σ_V: the pressure tensor's ∫(P_N − P_T) dV over the drop's surface; P_N(R/2): the normal pressure at R/2 that the tensor's anisotropy outside R/2 balances, (D − 1)∫(P_N − P_T)/r dr, which equals P_mech if the drop is in mechanical balance and its centre isotropic; each the mean over the same samples ± its standard error.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_N(R/2) (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | σ_V (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "## The free drops\n\nCentre pressures: volume means (each particle weighted by m/ρ) over the particles within R/2 of the centre of mass, and means over the samples of the run's second half, ± their batch-mean standard errors; P_mech = P_press + P_pair + P_kin, the virials of the pressure and pair forces and the kinetic ρ (v − v̄)²/D of the leapfrog's staggered velocity; P_press would equal P_EOS if the discrete kernel identity held. σ_V: the pressure tensor's ∫(P_N − P_T) dV over the drop's surface; P_N(R/2): the normal pressure at R/2 that the tensor's anisotropy outside R/2 balances, (D − 1)∫(P_N − P_T)/r dr, which equals P_mech if the drop is in mechanical balance and its centre isotropic; each the mean over the same samples ± its standard error; \"on the contour\": the same two with each pair's share laid along the segment between its particles (Irving–Kirkwood) instead of split between its ends.\n\n| mass (mg) | particles | R (mm) | samples | P_EOS (Pa) | P_press (Pa) | P_mech (Pa) | P_N(R/2) (Pa) | P_N(R/2) on the contour (Pa) | P_kin (Pa) | ρ/ρ₀ − 1 | σ_E (N/m) | σ_V (N/m) | σ_V on the contour (N/m) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for d in drops {
         s += &format!(
-            "| {:.3} | {} | {:.3} | {} | {:.1} ± {:.1} | {:.1} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.5} | {:.4} | {:.4} ± {:.4} | {} |\n",
+            "| {:.3} | {} | {:.3} | {} | {:.1} ± {:.1} | {:.1} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.5} | {:.4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {} |\n",
             d.mass_mg,
             d.n_fluid,
             d.radius_m * 1e3,
@@ -156,11 +156,15 @@ pub fn free_drops_markdown(drops: &[FreeDrop]) -> String {
             d.p_mech_se_pa,
             d.p_normal_pa,
             d.p_normal_se_pa,
+            d.p_normal_contour_pa,
+            d.p_normal_contour_se_pa,
             d.p_kin_pa,
             d.centre_density_error,
             d.sigma_energy,
             d.sigma_virial,
             d.sigma_virial_se,
+            d.sigma_virial_contour,
+            d.sigma_virial_contour_se,
             if d.stable { "yes" } else { "no" }
         );
     }

@@ -77,6 +77,17 @@ pub struct FreeDrop {
     pub p_normal_pa: f64,
     #[serde(default = "nan")]
     pub p_normal_se_pa: f64,
+    /// σ_V and P_N(R/2) with each pair's share laid along the segment between its particles
+    /// (the Irving–Kirkwood contour, [`contour_readings`]) instead of split between its ends,
+    /// means over the same samples and their batch-mean standard errors
+    #[serde(default = "nan")]
+    pub sigma_virial_contour: f64,
+    #[serde(default = "nan")]
+    pub sigma_virial_contour_se: f64,
+    #[serde(default = "nan")]
+    pub p_normal_contour_pa: f64,
+    #[serde(default = "nan")]
+    pub p_normal_contour_se_pa: f64,
 }
 
 impl FreeDrop {
@@ -117,7 +128,7 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
     let r_eq = equivalent_radius(D, n, &cfg);
     let (mut next, every) = pressure_samples(t_end, cfg.sph.nu_start_until_s, cfg.sph.dt);
     let (mut pe, mut pm, mut pk, mut de, mut pv) = (vec![], vec![], vec![], vec![], vec![]);
-    let (mut sv, mut pn) = (vec![], vec![]);
+    let (mut sv, mut pn, mut svc, mut pnc) = (vec![], vec![], vec![], vec![]);
     let mut stable = true;
     while sim.time() < t_end - 1e-6 * cfg.sph.dt {
         if sim.step().is_err() {
@@ -136,6 +147,8 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
             let t = drop_pressure_tensor(&sim, &grid, r_eq);
             sv.push(t.sigma);
             pn.push(t.p_normal_half);
+            svc.push(t.sigma_contour);
+            pnc.push(t.p_normal_half_contour);
         }
     }
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
@@ -163,6 +176,10 @@ fn free_drop<const D: usize>(base: &Config, mass_mg: f64, t_end: f64) -> Result<
         sigma_virial_se: se(&sv),
         p_normal_pa: mean(&pn),
         p_normal_se_pa: se(&pn),
+        sigma_virial_contour: mean(&svc),
+        sigma_virial_contour_se: se(&svc),
+        p_normal_contour_pa: mean(&pnc),
+        p_normal_contour_se_pa: se(&pnc),
     })
 }
 
@@ -777,8 +794,9 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             .iter()
             .map(|d| {
                 format!(
-                    "{:.3} at r_t/R {:.3}",
+                    "{:.3} ({:.3} on the contour) at r_t/R {:.3}",
                     d.p_normal_pa / d.p_mech_pa,
+                    d.p_normal_contour_pa / d.p_mech_pa,
                     tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m)
                 )
             })
@@ -790,7 +808,7 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
             "Pa",
             (0.9, 1.1),
             format!(
-                "the largest stable drop's, {:.1} ± {:.1} against {:.1} ± {:.1} Pa; P_N(R/2) = (D − 1)∫(P_N − P_T)/r dr outside R/2; each drop, smallest first, with the radius r_t where its tension acts: {}",
+                "the largest stable drop's, {:.1} ± {:.1} against {:.1} ± {:.1} Pa; P_N(R/2) = (D − 1)∫(P_N − P_T)/r dr outside R/2, on the contour the pairs' shares along their segments; each drop, smallest first, with the radius r_t where its tension acts: {}",
                 d.p_normal_pa,
                 d.p_normal_se_pa,
                 d.p_mech_pa,
@@ -861,6 +879,10 @@ mod tests {
             sigma_virial_se: f64::NAN,
             p_normal_pa: p,
             p_normal_se_pa: f64::NAN,
+            sigma_virial_contour: f64::NAN,
+            sigma_virial_contour_se: f64::NAN,
+            p_normal_contour_pa: f64::NAN,
+            p_normal_contour_se_pa: f64::NAN,
         }
     }
 

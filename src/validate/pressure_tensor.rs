@@ -95,14 +95,147 @@ pub fn normal_pressure_at<const D: usize>(shares: &[(f64, f64)], r_c: f64) -> f6
     (D - 1) as f64 * weighed / drop_surface(D, 1.0)
 }
 
+/// Four-point Gauss–Legendre nodes and weights on [0, 1].
+const GAUSS_4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// ∫ over [s0, s1] of the anisotropy of the tensor d ⊗ d along the radial direction at
+/// x(s) = a + s·d, weighed by |x(s)|^(−p): four Gauss points.
+fn along_segment<const D: usize>(
+    a: &Vector<D>,
+    d: &Vector<D>,
+    (s0, s1): (f64, f64),
+    p: i32,
+) -> f64 {
+    let dd = norm2(d);
+    let mut sum = 0.0;
+    for (t, w) in GAUSS_4 {
+        let s = s0 + (s1 - s0) * t;
+        let mut x = *a;
+        x.iter_mut().zip(d).for_each(|(x, d)| *x += s * d);
+        let xx = norm2(&x);
+        if xx == 0.0 {
+            continue;
+        }
+        let along2 = dot(d, &x).powi(2) / xx;
+        sum += w * (along2 - (dd - along2) / (D - 1) as f64) * xx.powf(-0.5 * p as f64);
+    }
+    sum * (s1 - s0)
+}
+
+/// The pieces of [0, 1] on which x(s) = a + s·d lies beyond `r_c` from the origin (|x|² − r_c²,
+/// a quadratic in s, is positive outside its two roots), each further cut where x passes
+/// closest to the origin, so that the radial direction turns smoothly within every piece.
+fn outside_pieces<const D: usize>(a: &Vector<D>, d: &Vector<D>, r_c: f64) -> Vec<(f64, f64)> {
+    let (qa, qb, qc) = (norm2(d), 2.0 * dot(a, d), norm2(a) - r_c * r_c);
+    let disc = qb * qb - 4.0 * qa * qc;
+    let mut pieces = if disc <= 0.0 {
+        vec![(0.0, 1.0)]
+    } else {
+        let (s1, s2) = (
+            (-qb - disc.sqrt()) / (2.0 * qa),
+            (-qb + disc.sqrt()) / (2.0 * qa),
+        );
+        let mut p = vec![];
+        if s1 > 0.0 {
+            p.push((0.0, s1.min(1.0)));
+        }
+        if s2 < 1.0 {
+            p.push((s2.max(0.0), 1.0));
+        }
+        p
+    };
+    let closest = -qb / (2.0 * qa);
+    if closest > 0.0 && closest < 1.0 {
+        pieces = pieces
+            .into_iter()
+            .flat_map(|(s0, s1)| {
+                if s0 < closest && closest < s1 {
+                    vec![(s0, closest), (closest, s1)]
+                } else {
+                    vec![(s0, s1)]
+                }
+            })
+            .collect();
+    }
+    pieces.retain(|(s0, s1)| s1 > s0);
+    pieces
+}
+
+/// The two readings of [`drop_pressure_tensor`] with each pair's share of ∫ P dV laid along the
+/// segment between its particles (the Irving–Kirkwood contour) instead of split between its two
+/// ends: a pair's anisotropy is read along the radial direction at each point of its segment,
+/// and for P_N(r_c) weighed there by r^{−D} over the part of the segment beyond `r_c`. The
+/// contour's tensor is the one whose divergence is the momentum balance, so that the relation
+/// [`normal_pressure_at`] uses holds for it exactly; a pair's ends, split half and half, put
+/// its share off where the drop's radial direction and r^{−D} are read by about (separation /
+/// R)², a few per cent across the surface of a drop a few supports wide. The kinetic part stays
+/// at the particles. Returns (σ = ∫ (P_N − P_T) dV / S(`r_eq`), P_N(`r_c`)).
+#[allow(clippy::too_many_arguments)]
+pub fn contour_readings<const D: usize>(
+    grid: &CellGrid<D>,
+    pos: &[Vector<D>],
+    vel: &[Vector<D>],
+    m: f64,
+    centre: &Vector<D>,
+    v_mean: &Vector<D>,
+    h: f64,
+    r_eq: f64,
+    r_c: f64,
+    pair: impl Fn(usize, usize, f64) -> f64,
+) -> (f64, f64) {
+    let (mut total, mut weighed) = (0.0, 0.0);
+    for i in 0..pos.len() {
+        let a_i = sub(&pos[i], centre);
+        let len = norm2(&a_i).sqrt();
+        if len >= 1e-12 * h {
+            let e: Vector<D> = std::array::from_fn(|k| a_i[k] / len);
+            let kin = m * anisotropy(&sub(&vel[i], v_mean), &e);
+            total += kin;
+            if len > r_c {
+                weighed += kin / len.powi(D as i32);
+            }
+        }
+        grid.for_each_within(&pos[i], h, |j, r| {
+            let j = j as usize;
+            if j <= i || r <= 0.0 {
+                return;
+            }
+            let g = pair(i, j, r);
+            // the segment from particle j (s = 0) to particle i (s = 1)
+            let a = sub(&pos[j], centre);
+            let d = sub(&pos[i], &pos[j]);
+            for piece in outside_pieces(&a, &d, 0.0) {
+                total += g * along_segment(&a, &d, piece, 0);
+            }
+            for piece in outside_pieces(&a, &d, r_c) {
+                weighed += g * along_segment(&a, &d, piece, D as i32);
+            }
+        });
+    }
+    (
+        total / drop_surface(D, r_eq),
+        (D - 1) as f64 * weighed / drop_surface(D, 1.0),
+    )
+}
+
 /// A free drop's two readings of its pressure tensor: σ (N/m) over its surface and the
-/// normal pressure at half its radius (Pa) ([`drop_pressure_tensor`]).
+/// normal pressure at half its radius (Pa) ([`drop_pressure_tensor`]), each with the pairs'
+/// shares at their particles and along their segments ([`contour_readings`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TensorReading {
     /// ∫ (P_N − P_T) dV / S, S the surface of the equivalent radius
     pub sigma: f64,
     /// P_N(R/2) from the anisotropy outside R/2 ([`normal_pressure_at`])
     pub p_normal_half: f64,
+    /// σ with the pairs' shares along their segments
+    pub sigma_contour: f64,
+    /// P_N(R/2) with the pairs' shares along their segments
+    pub p_normal_half_contour: f64,
 }
 
 /// The pressure tensor of a free drop of equivalent radius `r_eq`, read as σ (the integral
@@ -127,19 +260,25 @@ pub fn drop_pressure_tensor<const D: usize>(
         let cohesion = prm.k_ff * prm.ff_profile.f(r / h);
         m * pair_scalar(m, coef, prm.kernel.dw_dr(r), 1.0, cohesion, r)
     };
-    let shares = anisotropies(
+    let (centre, v_mean) = (com(&f.pos), com(&f.vel_half));
+    let shares = anisotropies(grid, &f.pos, &f.vel_half, m, &centre, &v_mean, h, pair);
+    let (sigma_contour, p_normal_half_contour) = contour_readings(
         grid,
         &f.pos,
         &f.vel_half,
         m,
-        &com(&f.pos),
-        &com(&f.vel_half),
+        &centre,
+        &v_mean,
         h,
+        r_eq,
+        0.5 * r_eq,
         pair,
     );
     TensorReading {
         sigma: anisotropy_total(&shares) / drop_surface(D, r_eq),
         p_normal_half: normal_pressure_at::<D>(&shares, 0.5 * r_eq),
+        sigma_contour,
+        p_normal_half_contour,
     }
 }
 
@@ -257,6 +396,86 @@ mod tests {
                 "{r_c}: {p}"
             );
         }
+    }
+
+    /// On the contour a ring of N bonds of tension T reads the pressure whose push on the
+    /// circle through its vertices balances their inward pulls 2T sin(π/N): P_N = N T
+    /// sin(π/N)/(π R) inside, where the bonds' ends read it cos(2π/N) lower; its σ is
+    /// T (N/π)(2φ cos φ − sin φ), φ = π/N, the integral of the chord's anisotropy (both → T).
+    #[test]
+    fn on_the_contour_a_ring_holds_the_pressure_that_balances_its_vertices() {
+        let (radius, tension) = (1e-3, 0.05);
+        for n in [12usize, 720] {
+            let pos: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                    [radius * a.cos(), radius * a.sin()]
+                })
+                .collect();
+            let chord = 2.0 * radius * (std::f64::consts::PI / n as f64).sin();
+            let h = 1.5 * chord;
+            let grid = CellGrid::build(&pos, h);
+            let vel = vec![[0.0; 2]; n];
+            let (o, bond) = ([0.0, 0.0], |_: usize, _: usize, r: f64| -tension / r);
+            let (sigma, inside) = contour_readings(
+                &grid,
+                &pos,
+                &vel,
+                1.0,
+                &o,
+                &o,
+                h,
+                radius,
+                0.5 * radius,
+                bond,
+            );
+            let (nf, phi) = (n as f64, std::f64::consts::PI / n as f64);
+            let balance = nf * tension * phi.sin() / (std::f64::consts::PI * radius);
+            assert!(
+                (inside / balance - 1.0).abs() < 3e-9,
+                "{n}: {inside} {balance}"
+            );
+            let expected =
+                tension * nf / std::f64::consts::PI * (2.0 * phi * phi.cos() - phi.sin());
+            assert!(
+                (sigma / expected - 1.0).abs() < 1e-9,
+                "{n}: {sigma} {expected}"
+            );
+            let ends = normal_pressure_at::<2>(
+                &anisotropies(&grid, &pos, &vel, 1.0, &o, &o, h, bond),
+                0.5 * radius,
+            );
+            assert!(
+                (ends / (balance * (2.0 * phi).cos()) - 1.0).abs() < 1e-12,
+                "{n}: {ends}"
+            );
+        }
+    }
+
+    /// A pair along one ray: the contour weighs its anisotropy |d|² by r^{−D} over the part of
+    /// the segment beyond r_c only, ∫ r^{−D} dr / |d| there; its σ share is the ends' g |d|².
+    #[test]
+    fn on_the_contour_a_radial_pair_counts_beyond_the_cut_only() {
+        let pos = vec![[0.4, 0.0, 0.0], [0.6, 0.0, 0.0]];
+        let grid = CellGrid::build(&pos, 1.0);
+        let vel = vec![[0.0; 3]; 2];
+        let (o, g) = ([0.0; 3], 3.0);
+        let (sigma, p) =
+            contour_readings(&grid, &pos, &vel, 1.0, &o, &o, 1.0, 1.0, 0.5, |_, _, _| g);
+        // (D − 1)/(4π) · g |d|² · (1/|d|) ∫_{0.5}^{0.6} r^{−3} dr
+        let expected = 2.0 / (4.0 * std::f64::consts::PI)
+            * g
+            * 0.2
+            * 0.5
+            * (0.5f64.powi(-2) - 0.6f64.powi(-2));
+        assert!((p / expected - 1.0).abs() < 3e-9, "{p} {expected}");
+        assert!(
+            (sigma - g * 0.04 / drop_surface(3, 1.0)).abs() < 1e-15,
+            "{sigma}"
+        );
+        let (_, beyond) =
+            contour_readings(&grid, &pos, &vel, 1.0, &o, &o, 1.0, 1.0, 0.7, |_, _, _| g);
+        assert_eq!(beyond, 0.0);
     }
 
     #[test]
