@@ -96,6 +96,28 @@ impl FreeDrop {
     pub fn fitted(&self) -> bool {
         self.stable && self.p_mech_pa.is_finite()
     }
+
+    /// The pressure tensor's σ (N/m) and its standard error as the rows read it: on the
+    /// contour, whose tensor is the one the momentum balance holds for ([`contour_readings`];
+    /// docs/physics.md, finding 35), or at the pairs' ends where a record of an older build has
+    /// no contour reading.
+    pub fn tensor_sigma(&self) -> (f64, f64) {
+        if self.sigma_virial_contour.is_finite() {
+            (self.sigma_virial_contour, self.sigma_virial_contour_se)
+        } else {
+            (self.sigma_virial, self.sigma_virial_se)
+        }
+    }
+
+    /// P_N(R/2) (Pa) and its standard error as the rows read it: on the contour, or at the
+    /// pairs' ends for a record without it (as [`FreeDrop::tensor_sigma`]).
+    pub fn tensor_p_normal(&self) -> (f64, f64) {
+        if self.p_normal_contour_pa.is_finite() {
+            (self.p_normal_contour_pa, self.p_normal_contour_se_pa)
+        } else {
+            (self.p_normal_pa, self.p_normal_se_pa)
+        }
+    }
 }
 
 pub(super) fn free_config(base: &Config, mass_mg: f64, t_end: f64) -> Config {
@@ -392,7 +414,8 @@ pub struct Laplace {
     /// the energy route's σ (N/m) of the largest drop that stayed stable ([`surface_energy`])
     pub sigma_energy: f64,
     /// the pressure tensor's σ (N/m) of the largest drop that stayed stable
-    /// ([`drop_pressure_tensor`]) and its standard error
+    /// ([`drop_pressure_tensor`], on the contour: [`FreeDrop::tensor_sigma`]) and its standard
+    /// error
     pub sigma_virial: f64,
     pub sigma_virial_se: f64,
 }
@@ -498,10 +521,8 @@ impl Laplace {
         let kb = mean_field_sigma(base).unwrap_or(f64::NAN);
         let sigma_energy =
             largest_with(&drops, |d| d.sigma_energy).map_or(f64::NAN, |d| d.sigma_energy);
-        let (sigma_virial, sigma_virial_se) = largest_with(&drops, |d| d.sigma_virial)
-            .map_or((f64::NAN, f64::NAN), |d| {
-                (d.sigma_virial, d.sigma_virial_se)
-            });
+        let (sigma_virial, sigma_virial_se) = largest_with(&drops, |d| d.tensor_sigma().0)
+            .map_or((f64::NAN, f64::NAN), FreeDrop::tensor_sigma);
         Laplace {
             sigma_energy,
             sigma_virial,
@@ -536,11 +557,11 @@ pub fn tension_radius_ratio(dim: usize, sigma_v: f64, p_normal: f64, r: f64) -> 
 /// A drop's R − r_t (m), how far inside its equivalent radius its tension acts
 /// ([`tension_radius_ratio`]); NaN without a positive σ_V and P_N(R/2).
 fn tension_depth(dim: usize, d: &FreeDrop) -> f64 {
-    let ok = d.sigma_virial > 0.0 && d.p_normal_pa > 0.0;
-    if !ok {
+    let (sigma, p_normal) = (d.tensor_sigma().0, d.tensor_p_normal().0);
+    if !(sigma > 0.0 && p_normal > 0.0) {
         return f64::NAN;
     }
-    d.radius_m * (1.0 - tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m))
+    d.radius_m * (1.0 - tension_radius_ratio(dim, sigma, p_normal, d.radius_m))
 }
 
 /// The mechanical centre pressures `p` (± `se`) of the fitted drops `ok` against the surface of tension:
@@ -782,35 +803,38 @@ pub fn laplace_checks(lap: &Laplace, dim: usize) -> Vec<Check> {
         "N/m",
         (0.9, 1.1),
         format!(
-            "the largest stable drop's, ± {:.4} N/m (batch means); the Laplace slope σ_mech is {:.2}× it; each drop, smallest first: {} N/m",
+            "the largest stable drop's, each pair's share along its segment (the Irving–Kirkwood contour), ± {:.4} N/m (batch means); the Laplace slope σ_mech is {:.2}× it; each drop, smallest first: {} N/m; with the shares at the pairs' ends: {} N/m",
             lap.sigma_virial_se,
             sigma / lap.sigma_virial,
+            each_drop(lap, 4, |d| d.tensor_sigma().0),
             each_drop(lap, 4, |d| d.sigma_virial)
         ),
     ));
-    if let Some(d) = largest_with(&lap.drops, |d| d.p_normal_pa) {
+    if let Some(d) = largest_with(&lap.drops, |d| d.tensor_p_normal().0) {
         let each: Vec<String> = lap
             .drops
             .iter()
             .map(|d| {
+                let (sigma, p_normal) = (d.tensor_sigma().0, d.tensor_p_normal().0);
                 format!(
-                    "{:.3} ({:.3} on the contour) at r_t/R {:.3}",
+                    "{:.3} (at the ends {:.3}) at r_t/R {:.3}",
+                    p_normal / d.p_mech_pa,
                     d.p_normal_pa / d.p_mech_pa,
-                    d.p_normal_contour_pa / d.p_mech_pa,
-                    tension_radius_ratio(dim, d.sigma_virial, d.p_normal_pa, d.radius_m)
+                    tension_radius_ratio(dim, sigma, p_normal, d.radius_m)
                 )
             })
             .collect();
+        let (p_normal, p_normal_se) = d.tensor_p_normal();
         checks.push(Check::ratio(
             "mechanical balance: the surface's normal pressure P_N(R/2) / the centre's P_mech",
-            d.p_normal_pa,
+            p_normal,
             d.p_mech_pa,
             "Pa",
             (0.9, 1.1),
             format!(
-                "the largest stable drop's, {:.1} ± {:.1} against {:.1} ± {:.1} Pa; P_N(R/2) = (D − 1)∫(P_N − P_T)/r dr outside R/2, on the contour the pairs' shares along their segments; each drop, smallest first, with the radius r_t where its tension acts: {}",
-                d.p_normal_pa,
-                d.p_normal_se_pa,
+                "the largest stable drop's, {:.1} ± {:.1} against {:.1} ± {:.1} Pa; P_N(R/2) = (D − 1)∫(P_N − P_T)/r dr outside R/2, each pair's share along its segment (the Irving–Kirkwood contour); each drop, smallest first, with the shares at the pairs' ends in brackets and the radius r_t where its tension acts: {}",
+                p_normal,
+                p_normal_se,
                 d.p_mech_pa,
                 d.p_mech_se_pa,
                 each.join(" / ")
@@ -884,6 +908,27 @@ mod tests {
             p_normal_contour_pa: f64::NAN,
             p_normal_contour_se_pa: f64::NAN,
         }
+    }
+
+    /// The rows read the pressure tensor on the contour where a record has it, at the pairs'
+    /// ends where it does not (a record of an older build), and the tension radius with it.
+    #[test]
+    fn the_tensor_rows_read_the_contour_where_the_record_has_it() {
+        let ends = drop_held_at(3, 2e-3, 0.07, 1e-4, 1.0);
+        assert_eq!(ends.tensor_sigma().0, ends.sigma_virial);
+        assert_eq!(ends.tensor_p_normal().0, ends.p_normal_pa);
+        let contour = FreeDrop {
+            sigma_virial_contour: 0.07,
+            sigma_virial_contour_se: 0.001,
+            p_normal_contour_pa: 2.0 * 0.07 / 2e-3,
+            p_normal_contour_se_pa: 0.5,
+            ..ends.clone()
+        };
+        assert_eq!(contour.tensor_sigma(), (0.07, 0.001));
+        assert_eq!(contour.tensor_p_normal(), (70.0, 0.5));
+        // a tension 0.07 holding 2σ/R acts at R itself
+        assert!(tension_depth(3, &contour).abs() < 1e-15);
+        assert!((tension_depth(3, &ends) - 1e-4).abs() < 1e-15);
     }
 
     /// Drops whose tension acts δ inside R give δ back and, against 1/(R − δ), the slope

@@ -29,7 +29,10 @@
 //! - **Pressure tensor** ([`drop_pressure_tensor`]): the same drops' ∫(P_N − P_T) dV over their
 //!   perimeter (area in 3D), the tension read at the surface: a second mechanical estimate;
 //!   and (D − 1)∫(P_N − P_T)/r dr outside R/2, the normal pressure there that mechanical
-//!   balance asks of the centre.
+//!   balance asks of the centre. The rows read both with each pair's share along the segment
+//!   between its particles (the Irving–Kirkwood contour, [`contour_readings`]), the tensor the
+//!   momentum balance holds for; split between the pair's ends they read a few per cent low in
+//!   a drop a few supports wide (finding 35).
 //! - **Surface energy** ([`surface_energy`]): every force on the fluid but viscosity derives
 //!   from the potential energy Σᵢ m e(ρᵢ) + Σ_{i<j} U(rᵢⱼ) (Tait internal energy at the
 //!   summation density, pair potential U′ = s f), so a free drop at rest holds its surface

@@ -44,27 +44,53 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
     }
     assert_eq!(l.sigma_energy, l.drops[2].sigma_energy);
     // the pressure tensor's route, ∫(P_N − P_T) dV / S: these drops, 0.01 s after a packed
-    // start with no thermostat (the cold glass of finding 20), carry only 0.15–0.22 of the
-    // mean field across their surface while their centre pressures' slope reads 0.84 of it
-    // (measured 0.216 / 0.153 / 0.179): a drop not yet in balance, which the row shows
-    for (d, want) in l.drops.iter().zip([0.216, 0.153, 0.179]) {
-        let got = d.sigma_virial / l.sigma_kb;
+    // start with no thermostat (the cold glass of finding 20), carry only 0.19–0.25 of the
+    // mean field across their surface on the contour (measured 0.246 / 0.188 / 0.206; with
+    // the pairs' shares at their ends 0.216 / 0.153 / 0.179) while their centre pressures'
+    // slope reads 0.84 of it: a drop not yet in balance, which the row shows
+    for (d, contour, ends) in l
+        .drops
+        .iter()
+        .zip([0.246, 0.188, 0.206])
+        .zip([0.216, 0.153, 0.179])
+        .map(|((d, c), e)| (d, c, e))
+    {
+        let got = d.sigma_virial_contour / l.sigma_kb;
         assert!(
-            (got - want).abs() < 0.01 && d.sigma_virial_se > 0.0,
+            (got - contour).abs() < 0.01 && d.sigma_virial_contour_se > 0.0,
             "{} mg: σ_V {got} of the mean field ± {}",
             d.mass_mg,
-            d.sigma_virial_se
+            d.sigma_virial_contour_se
+        );
+        let got = d.sigma_virial / l.sigma_kb;
+        assert!(
+            (got - ends).abs() < 0.01,
+            "{} mg: σ_V at the ends {got}",
+            d.mass_mg
         );
     }
-    assert_eq!(l.sigma_virial, l.drops[2].sigma_virial);
+    assert_eq!(l.sigma_virial, l.drops[2].sigma_virial_contour);
     // the same tensor's account of the centre, P_N(R/2) = 2∫(P_N − P_T)/r dr outside R/2, is
-    // 1.18 / 1.82 / 1.50 of the centre's P_mech (measured): out of mechanical balance, which
-    // the balance row fails (the thermostatted 2D cell's drops read 0.89–1.01; finding 30)
-    for (d, want) in l.drops.iter().zip([1.180, 1.819, 1.496]) {
+    // 0.51 / 0.82 / 1.41 of the centre's P_mech on the contour (measured; at the ends 1.18 /
+    // 1.82 / 1.50): out of mechanical balance, which the balance row fails (the thermostatted
+    // drops read 0.96–1.01; findings 30, 35)
+    for (d, contour, ends) in l
+        .drops
+        .iter()
+        .zip([0.513, 0.817, 1.414])
+        .zip([1.180, 1.819, 1.496])
+        .map(|((d, c), e)| (d, c, e))
+    {
+        let got = d.p_normal_contour_pa / d.p_mech_pa;
+        assert!(
+            (got - contour).abs() < 0.02 && d.p_normal_contour_se_pa > 0.0,
+            "{} mg: P_N(R/2) / P_mech {got}",
+            d.mass_mg
+        );
         let got = d.p_normal_pa / d.p_mech_pa;
         assert!(
-            (got - want).abs() < 0.02 && d.p_normal_se_pa > 0.0,
-            "{} mg: P_N(R/2) / P_mech {got}",
+            (got - ends).abs() < 0.02,
+            "{} mg: at the ends {got}",
             d.mass_mg
         );
     }
@@ -72,16 +98,16 @@ fn laplace_drops_give_a_surface_tension_near_the_mean_field_one_and_none_without
         .into_iter()
         .find(|c| c.check.starts_with("mechanical balance"))
         .expect("the balance row");
-    assert!((balance.ratio - 1.496).abs() < 0.02, "{balance:?}");
+    assert!((balance.ratio - 1.414).abs() < 0.02, "{balance:?}");
     assert_eq!(balance.verdict, validate::Verdict::Warn, "{balance:?}");
     // the line against the surface of tension 1/(R − δ): these unbalanced drops' tension
-    // radii put δ at 0.34Δx (measured 0.336) and the slope at 0.76 of the mean field
-    // (measured 0.757; against 1/R 0.843), a row of its own
+    // radii on the contour put δ at −1.26Δx, outside R (measured −1.257), and the slope at
+    // 1.20 of the mean field (measured 1.204; against 1/R 0.843), a row of its own
     let depth = l.tension_depth_m / l.dx_m;
-    assert!((depth - 0.336).abs() < 0.02, "δ {depth}Δx");
+    assert!((depth + 1.257).abs() < 0.02, "δ {depth}Δx");
     let st = l.mech_st.sigma / l.sigma_kb;
     assert!(
-        (st - 0.757).abs() < 0.02 && l.mech_st.sigma_se > 0.0,
+        (st - 1.204).abs() < 0.02 && l.mech_st.sigma_se > 0.0,
         "{st}"
     );
     assert!(
