@@ -286,6 +286,20 @@ pub fn drop_pressure_tensor<const D: usize>(
 mod tests {
     use super::*;
 
+    /// N particles on a circle of `radius`, a support that reaches each one's two neighbours
+    /// only, and a cell grid over them.
+    fn ring(n: usize, radius: f64) -> (Vec<[f64; 2]>, f64, CellGrid<2>) {
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                [radius * a.cos(), radius * a.sin()]
+            })
+            .collect();
+        let h = 1.5 * 2.0 * radius * (std::f64::consts::PI / n as f64).sin();
+        let grid = CellGrid::build(&pos, h);
+        (pos, h, grid)
+    }
+
     /// A ring of N particles, each bonded to its two neighbours by a bond of tension T (force
     /// magnitude, attractive), is a line of tension T: the integral over S = 2πR gives
     /// σ = T (N/π) sin(π/N) cos(2π/N) → T (a chord's ends lie off its normal by π/N).
@@ -294,15 +308,7 @@ mod tests {
     #[test]
     fn a_ring_under_tension_has_that_tension() {
         let (n, radius, tension) = (720usize, 1e-3, 0.05);
-        let pos: Vec<[f64; 2]> = (0..n)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-                [radius * a.cos(), radius * a.sin()]
-            })
-            .collect();
-        let chord = 2.0 * radius * (std::f64::consts::PI / n as f64).sin();
-        let h = 1.5 * chord;
-        let grid = CellGrid::build(&pos, h);
+        let (pos, h, grid) = ring(n, radius);
         let vel = vec![[0.0; 2]; n];
         let shares = anisotropies(
             &grid,
@@ -406,15 +412,7 @@ mod tests {
     fn on_the_contour_a_ring_holds_the_pressure_that_balances_its_vertices() {
         let (radius, tension) = (1e-3, 0.05);
         for n in [12usize, 720] {
-            let pos: Vec<[f64; 2]> = (0..n)
-                .map(|k| {
-                    let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-                    [radius * a.cos(), radius * a.sin()]
-                })
-                .collect();
-            let chord = 2.0 * radius * (std::f64::consts::PI / n as f64).sin();
-            let h = 1.5 * chord;
-            let grid = CellGrid::build(&pos, h);
+            let (pos, h, grid) = ring(n, radius);
             let vel = vec![[0.0; 2]; n];
             let (o, bond) = ([0.0, 0.0], |_: usize, _: usize, r: f64| -tension / r);
             let (sigma, inside) = contour_readings(
