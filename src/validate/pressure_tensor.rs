@@ -28,33 +28,53 @@ fn anisotropy<const D: usize>(a: &Vector<D>, e: &Vector<D>) -> f64 {
     along * along - (norm2(a) - along * along) / (D - 1) as f64
 }
 
-/// Each particle's share of ∫ (P_N − P_T) dV about `centre` (Pa·m³ in 3D, Pa·m² per unit
-/// depth in 2D), with its distance from the centre: (rᵢ, Aᵢ) for particles at `pos` of mass
-/// `m` moving at `vel` about `v_mean`, whose pairs within `h` push each other with gᵢⱼ rᵢⱼ,
-/// g = `pair(i, j, r)` (negative for attraction). A particle at the centre itself has no
-/// radial direction and is left out. Σ Aᵢ is the anisotropy integral ([`anisotropy_total`]);
-/// Σ Aᵢ w(rᵢ) weighs it by a function of radius ([`normal_pressure_at`]).
-#[allow(clippy::too_many_arguments)]
-pub fn anisotropies<const D: usize>(
-    grid: &CellGrid<D>,
-    pos: &[Vector<D>],
-    vel: &[Vector<D>],
-    m: f64,
-    centre: &Vector<D>,
-    v_mean: &Vector<D>,
-    h: f64,
-    pair: impl Fn(usize, usize, f64) -> f64,
-) -> Vec<(f64, f64)> {
-    let mut shares = Vec::with_capacity(pos.len());
-    for i in 0..pos.len() {
-        let mut e = sub(&pos[i], centre);
+/// A drop's particles as the tensor readings see them ([`anisotropies`],
+/// [`contour_readings`]): particles at `pos` of mass `m` moving at `vel`, read about the drop's
+/// `centre` and its mean velocity `v_mean`, their pairs within `h` found in `grid`.
+#[derive(Clone, Copy)]
+pub struct DropParticles<'a, const D: usize> {
+    pub grid: &'a CellGrid<D>,
+    pub pos: &'a [Vector<D>],
+    pub vel: &'a [Vector<D>],
+    pub m: f64,
+    pub centre: Vector<D>,
+    pub v_mean: Vector<D>,
+    pub h: f64,
+}
+
+impl<const D: usize> DropParticles<'_, D> {
+    /// Particle `i`'s distance from the centre, its radial direction and the anisotropy of its
+    /// kinetic share m (u ⊗ u) along it (u its velocity about the mean); None at the centre
+    /// itself, where there is no radial direction.
+    fn radial(&self, i: usize) -> Option<(f64, Vector<D>, f64)> {
+        let mut e = sub(&self.pos[i], &self.centre);
         let len = norm2(&e).sqrt();
-        if len < 1e-12 * h {
-            continue;
+        if len < 1e-12 * self.h {
+            return None;
         }
         e.iter_mut().for_each(|x| *x /= len);
-        let mut a = m * anisotropy(&sub(&vel[i], v_mean), &e);
-        grid.for_each_within(&pos[i], h, |j, r| {
+        let kinetic = self.m * anisotropy(&sub(&self.vel[i], &self.v_mean), &e);
+        Some((len, e, kinetic))
+    }
+}
+
+/// Each particle's share of ∫ (P_N − P_T) dV about the drop's centre (Pa·m³ in 3D, Pa·m² per
+/// unit depth in 2D), with its distance from the centre: (rᵢ, Aᵢ) for the particles of `drop`,
+/// whose pairs push each other with gᵢⱼ rᵢⱼ, g = `pair(i, j, r)` (negative for attraction),
+/// each pair's share split between its two ends. A particle at the centre itself has no
+/// radial direction and is left out. Σ Aᵢ is the anisotropy integral ([`anisotropy_total`]);
+/// Σ Aᵢ w(rᵢ) weighs it by a function of radius ([`normal_pressure_at`]).
+pub fn anisotropies<const D: usize>(
+    drop: &DropParticles<D>,
+    pair: impl Fn(usize, usize, f64) -> f64,
+) -> Vec<(f64, f64)> {
+    let pos = drop.pos;
+    let mut shares = Vec::with_capacity(pos.len());
+    for i in 0..pos.len() {
+        let Some((len, e, mut a)) = drop.radial(i) else {
+            continue;
+        };
+        drop.grid.for_each_within(&pos[i], drop.h, |j, r| {
             let j = j as usize;
             if j != i && r > 0.0 {
                 a += 0.5 * pair(i, j, r) * anisotropy(&sub(&pos[i], &pos[j]), &e);
@@ -175,39 +195,29 @@ fn outside_pieces<const D: usize>(a: &Vector<D>, d: &Vector<D>, r_c: f64) -> Vec
 /// its share off where the drop's radial direction and r^{−D} are read by about (separation /
 /// R)², a few per cent across the surface of a drop a few supports wide. The kinetic part stays
 /// at the particles. Returns (σ = ∫ (P_N − P_T) dV / S(`r_eq`), P_N(`r_c`)).
-#[allow(clippy::too_many_arguments)]
 pub fn contour_readings<const D: usize>(
-    grid: &CellGrid<D>,
-    pos: &[Vector<D>],
-    vel: &[Vector<D>],
-    m: f64,
-    centre: &Vector<D>,
-    v_mean: &Vector<D>,
-    h: f64,
+    drop: &DropParticles<D>,
     r_eq: f64,
     r_c: f64,
     pair: impl Fn(usize, usize, f64) -> f64,
 ) -> (f64, f64) {
+    let pos = drop.pos;
     let (mut total, mut weighed) = (0.0, 0.0);
     for i in 0..pos.len() {
-        let a_i = sub(&pos[i], centre);
-        let len = norm2(&a_i).sqrt();
-        if len >= 1e-12 * h {
-            let e: Vector<D> = std::array::from_fn(|k| a_i[k] / len);
-            let kin = m * anisotropy(&sub(&vel[i], v_mean), &e);
-            total += kin;
+        if let Some((len, _, kinetic)) = drop.radial(i) {
+            total += kinetic;
             if len > r_c {
-                weighed += kin / len.powi(D as i32);
+                weighed += kinetic / len.powi(D as i32);
             }
         }
-        grid.for_each_within(&pos[i], h, |j, r| {
+        drop.grid.for_each_within(&pos[i], drop.h, |j, r| {
             let j = j as usize;
             if j <= i || r <= 0.0 {
                 return;
             }
             let g = pair(i, j, r);
             // the segment from particle j (s = 0) to particle i (s = 1)
-            let a = sub(&pos[j], centre);
+            let a = sub(&pos[j], &drop.centre);
             let d = sub(&pos[i], &pos[j]);
             for piece in outside_pieces(&a, &d, 0.0) {
                 total += g * along_segment(&a, &d, piece, 0);
@@ -260,20 +270,17 @@ pub fn drop_pressure_tensor<const D: usize>(
         let cohesion = prm.k_ff * prm.ff_profile.f(r / h);
         m * pair_scalar(m, coef, prm.kernel.dw_dr(r), 1.0, cohesion, r)
     };
-    let (centre, v_mean) = (com(&f.pos), com(&f.vel_half));
-    let shares = anisotropies(grid, &f.pos, &f.vel_half, m, &centre, &v_mean, h, pair);
-    let (sigma_contour, p_normal_half_contour) = contour_readings(
+    let drop = DropParticles {
         grid,
-        &f.pos,
-        &f.vel_half,
+        pos: &f.pos,
+        vel: &f.vel_half,
         m,
-        &centre,
-        &v_mean,
+        centre: com(&f.pos),
+        v_mean: com(&f.vel_half),
         h,
-        r_eq,
-        0.5 * r_eq,
-        pair,
-    );
+    };
+    let shares = anisotropies(&drop, pair);
+    let (sigma_contour, p_normal_half_contour) = contour_readings(&drop, r_eq, 0.5 * r_eq, pair);
     TensorReading {
         sigma: anisotropy_total(&shares) / drop_surface(D, r_eq),
         p_normal_half: normal_pressure_at::<D>(&shares, 0.5 * r_eq),
@@ -285,6 +292,25 @@ pub fn drop_pressure_tensor<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Particles of mass `m` about the origin, their mean velocity zero, pairs within `h`.
+    fn about_origin<'a, const D: usize>(
+        grid: &'a CellGrid<D>,
+        pos: &'a [[f64; D]],
+        vel: &'a [[f64; D]],
+        m: f64,
+        h: f64,
+    ) -> DropParticles<'a, D> {
+        DropParticles {
+            grid,
+            pos,
+            vel,
+            m,
+            centre: [0.0; D],
+            v_mean: [0.0; D],
+            h,
+        }
+    }
 
     /// N particles on a circle of `radius`, a support that reaches each one's two neighbours
     /// only, and a cell grid over them.
@@ -310,16 +336,9 @@ mod tests {
         let (n, radius, tension) = (720usize, 1e-3, 0.05);
         let (pos, h, grid) = ring(n, radius);
         let vel = vec![[0.0; 2]; n];
-        let shares = anisotropies(
-            &grid,
-            &pos,
-            &vel,
-            1.0,
-            &[0.0, 0.0],
-            &[0.0, 0.0],
-            h,
-            |_, _, r| -tension / r,
-        );
+        let shares = anisotropies(&about_origin(&grid, &pos, &vel, 1.0, h), |_, _, r| {
+            -tension / r
+        });
         let sigma = anisotropy_total(&shares) / drop_surface(2, radius);
         let nf = n as f64;
         let expected = tension * nf / std::f64::consts::PI
@@ -343,25 +362,13 @@ mod tests {
         let still = vec![[0.0; 2]; 2];
         let g = 3.0;
         let a = anisotropy_total(&anisotropies(
-            &grid,
-            &pos,
-            &still,
-            1.0,
-            &[0.0; 2],
-            &[0.0; 2],
-            1e-3,
+            &about_origin(&grid, &pos, &still, 1.0, 1e-3),
             |_, _, _| g,
         ));
         assert!((a - g * 0.25e-6).abs() < 1e-18, "{a}");
         let kinetic = |vel: &[[f64; 2]]| {
             anisotropy_total(&anisotropies(
-                &grid,
-                &pos,
-                vel,
-                0.5,
-                &[0.0; 2],
-                &[0.0; 2],
-                1e-3,
+                &about_origin(&grid, &pos, vel, 0.5, 1e-3),
                 |_, _, _| 0.0,
             ))
         };
@@ -414,19 +421,9 @@ mod tests {
         for n in [12usize, 720] {
             let (pos, h, grid) = ring(n, radius);
             let vel = vec![[0.0; 2]; n];
-            let (o, bond) = ([0.0, 0.0], |_: usize, _: usize, r: f64| -tension / r);
-            let (sigma, inside) = contour_readings(
-                &grid,
-                &pos,
-                &vel,
-                1.0,
-                &o,
-                &o,
-                h,
-                radius,
-                0.5 * radius,
-                bond,
-            );
+            let bond = |_: usize, _: usize, r: f64| -tension / r;
+            let drop = about_origin(&grid, &pos, &vel, 1.0, h);
+            let (sigma, inside) = contour_readings(&drop, radius, 0.5 * radius, bond);
             let (nf, phi) = (n as f64, std::f64::consts::PI / n as f64);
             let balance = nf * tension * phi.sin() / (std::f64::consts::PI * radius);
             assert!(
@@ -439,10 +436,7 @@ mod tests {
                 (sigma / expected - 1.0).abs() < 1e-9,
                 "{n}: {sigma} {expected}"
             );
-            let ends = normal_pressure_at::<2>(
-                &anisotropies(&grid, &pos, &vel, 1.0, &o, &o, h, bond),
-                0.5 * radius,
-            );
+            let ends = normal_pressure_at::<2>(&anisotropies(&drop, bond), 0.5 * radius);
             assert!(
                 (ends / (balance * (2.0 * phi).cos()) - 1.0).abs() < 1e-12,
                 "{n}: {ends}"
@@ -457,9 +451,9 @@ mod tests {
         let pos = vec![[0.4, 0.0, 0.0], [0.6, 0.0, 0.0]];
         let grid = CellGrid::build(&pos, 1.0);
         let vel = vec![[0.0; 3]; 2];
-        let (o, g) = ([0.0; 3], 3.0);
-        let (sigma, p) =
-            contour_readings(&grid, &pos, &vel, 1.0, &o, &o, 1.0, 1.0, 0.5, |_, _, _| g);
+        let g = 3.0;
+        let drop = about_origin(&grid, &pos, &vel, 1.0, 1.0);
+        let (sigma, p) = contour_readings(&drop, 1.0, 0.5, |_, _, _| g);
         // (D − 1)/(4π) · g |d|² · (1/|d|) ∫_{0.5}^{0.6} r^{−3} dr
         let expected = 2.0 / (4.0 * std::f64::consts::PI)
             * g
@@ -471,8 +465,7 @@ mod tests {
             (sigma - g * 0.04 / drop_surface(3, 1.0)).abs() < 1e-15,
             "{sigma}"
         );
-        let (_, beyond) =
-            contour_readings(&grid, &pos, &vel, 1.0, &o, &o, 1.0, 1.0, 0.7, |_, _, _| g);
+        let (_, beyond) = contour_readings(&drop, 1.0, 0.7, |_, _, _| g);
         assert_eq!(beyond, 0.0);
     }
 
