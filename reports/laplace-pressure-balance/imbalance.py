@@ -9,7 +9,8 @@ Each FOLDER holds a `validation.json` of `validate --laplace` (one seed, or seve
 `--seeds`: every seed's drops under `laplace_seeds.runs`). Prints, per drop mass, the number of
 seeds read and mean +- standard error (sd/sqrt(n)) of P_mech - P_N(R/2), P_mech, P_N(R/2) and the
 kinetic part P_kin (Pa). With `--seeds`, only the runs of those jitter seeds are read (a folder
-of one seed: the `seed` of its config.toml). Masses are matched to 1e-6 mg (older plans wrote
+of one seed: the `seed` of its config.toml); a seed's drop found in two folders is read once,
+from the first. Masses are matched to 1e-6 mg (older plans wrote
 33.749999999999986 for 33.75). With `--paired A B`: per mass, each seed's difference A - B of
 the imbalance (the same seed's start run two ways, e.g. at two time steps) and their mean +-
 standard error, over the seeds both sides hold (a side is a folder or comma-separated
@@ -37,7 +38,7 @@ def seeded_runs(folder):
 
 
 def runs_of(folder, only):
-    return [r for s, r in seeded_runs(folder) if only is None or s in only]
+    return [(s, r) for s, r in seeded_runs(folder) if only is None or s in only]
 
 
 def mean_se(xs):
@@ -107,13 +108,17 @@ def main(argv):
     only = None
     if argv[:1] == ["--seeds"]:
         only, argv = {int(x) for x in argv[1].split(",")}, argv[2:]
-    by = {}
+    by, seen = {}, set()
     for folder in argv:
-        for run in runs_of(folder, only):
+        for seed, run in runs_of(folder, only):
             for d in run["drops"]:
                 if d.get("p_normal_pa") is None or not d.get("stable", True):
                     continue
-                by.setdefault(round(d["mass_mg"], 6), []).append(d)
+                m = round(d["mass_mg"], 6)
+                if (seed, m) in seen:
+                    continue  # the same seed's drop in a second folder: read once
+                seen.add((seed, m))
+                by.setdefault(m, []).append(d)
     if with_contour:
         return contour(by)
     print("| mass (mg) | seeds | P_mech − P_N(R/2) (Pa) | P_mech (Pa) | P_N(R/2) (Pa) | P_kin (Pa) |")
