@@ -112,6 +112,12 @@ pub fn normal_pressure_at<const D: usize>(shares: &[(f64, f64)], r_c: f64) -> f6
         .filter(|s| s.0 > r_c)
         .map(|&(r, a)| a / r.powi(D as i32))
         .sum();
+    normal_pressure_of::<D>(weighed)
+}
+
+/// P_N = (D − 1)/S_D Σ Aᵢ rᵢ^{−D} from the weighed sum Σ Aᵢ rᵢ^{−D} of the shares beyond r_c
+/// (S_D = 2π, 4π): the one step [`normal_pressure_at`] and [`contour_readings`] share.
+fn normal_pressure_of<const D: usize>(weighed: f64) -> f64 {
     (D - 1) as f64 * weighed / drop_surface(D, 1.0)
 }
 
@@ -229,7 +235,7 @@ pub fn contour_readings<const D: usize>(
     }
     (
         total / drop_surface(D, r_eq),
-        (D - 1) as f64 * weighed / drop_surface(D, 1.0),
+        normal_pressure_of::<D>(weighed),
     )
 }
 
