@@ -18,7 +18,8 @@ use crate::output::{short, write_atomic};
 use crate::results::nan;
 use crate::run;
 use crate::sph::integrate;
-use crate::validate::{ff_profile, kirkwood_buff_sigma};
+use crate::validate::at_spacing;
+pub use crate::validate::{cohesion_keeping_sound_speed, lattice_kernel_sum};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -36,15 +37,6 @@ pub struct Point {
     pub seed: Option<u64>,
     /// scale the speed of sound as Δx^−½ ([`cohesion_keeping_sound_speed`]); false: the base's c
     pub keep_compression: bool,
-}
-
-/// The speed of sound at `spacing_factor` × Δx that keeps the droplet's cohesive compression.
-/// At a fixed mean-field σ the pair force's bulk (cohesive) pressure grows as σ/h, i.e. as
-/// 1/Δx, while the Tait stiffness B = c²ρ₀/γ is fixed by c: at the base's c a 3D droplet at
-/// Δx/2 collapses past 20 % compression at step 43 (`data/hand-3d.toml`, 10 mg). Holding
-/// P_coh/B fixed gives c ∝ Δx^−½ (and Δt ∝ Δx^{3/2} through the sound CFL).
-pub fn cohesion_keeping_sound_speed(c: f64, spacing_factor: f64) -> f64 {
-    c / spacing_factor.sqrt()
 }
 
 /// Its outcome.
@@ -302,38 +294,19 @@ pub fn convergence_markdown(rows: &[ConvergenceRow]) -> String {
 
 /// The configuration of a point, from the base (which must use Δx = h/2 by default or set it).
 pub fn configure(base: &Config, pt: &Point) -> Result<Config, String> {
-    let mut c = base.clone();
-    let d = base.scene.dim as i32;
-    let dx0 = base.dx();
-    let dx = dx0 * pt.spacing_factor;
-    let h = pt.h_over_dx.unwrap_or_else(|| base_h_over_dx(base)) * dx;
+    let h_over_dx = pt.h_over_dx.unwrap_or_else(|| base_h_over_dx(base));
+    let mut c = at_spacing(base, pt.spacing_factor, h_over_dx, pt.keep_compression);
     if let Some(seed) = pt.seed {
         c.scene.seed = seed;
     }
-    c.scene.dx_m = dx;
-    c.sph.h = h;
-    // the mass at which the lattice's summation density is the base's, so a wider support does
-    // not compress or stretch the fluid at the start
-    c.scene.particle_mass_kg = base.scene.particle_mass_kg
-        * lattice_kernel_sum(base.scene.dim, base.sph.kernel, base.sph.h, dx0)
-        / lattice_kernel_sum(base.scene.dim, base.sph.kernel, h, dx);
     let n0 = crate::scene::particle_count(
         base.scene.dim,
         base.scene.mass_mg,
         base.scene.particle_mass_kg,
     );
+    let d = base.scene.dim as i32;
     c.scene.n_particles = ((n0 as f64) * pt.spacing_factor.powi(-d)).round() as usize;
-    let k0 = kirkwood_buff_sigma(base.scene.dim, ff_profile(base), 1.0, base.sph.h, dx0);
-    let k1 = kirkwood_buff_sigma(base.scene.dim, ff_profile(base), 1.0, h, dx);
-    let scale = k0 / k1;
-    c.surface.s_ff *= scale;
-    c.surface.s_fw *= scale;
-    c.surface.s_fn *= scale;
-    // the wall keeps covering the support
-    c.wall.layers = ((h / dx).ceil() as usize + 1).max(base.wall.layers);
-    if pt.keep_compression {
-        c.fluid.c = cohesion_keeping_sound_speed(base.fluid.c, pt.spacing_factor);
-    }
+    let h = c.sph.h;
     let cfl = integrate::dt_sound(h, c.fluid.c, 0.25);
     match pt.dt_factor {
         Some(f) => {
@@ -347,37 +320,6 @@ pub fn configure(base: &Config, pt: &Point) -> Result<Config, String> {
     }
     c.validate().map_err(|e| e.to_string())?;
     Ok(c)
-}
-
-/// Σⱼ W(|rⱼ|) of the kernel `kind` over a square (cubic) lattice of spacing `dx` around one
-/// of its points: the summation density per unit particle mass of the interior.
-pub fn lattice_kernel_sum(
-    dim: usize,
-    kind: crate::sph::kernel::KernelKind,
-    h: f64,
-    dx: f64,
-) -> f64 {
-    use crate::sph::kernel::KernelChoice;
-    let k = (h / dx).ceil() as i64;
-    let mut sum = 0.0;
-    if dim == 3 {
-        let w = KernelChoice::<3>::new(kind, h);
-        for i in -k..=k {
-            for j in -k..=k {
-                for l in -k..=k {
-                    sum += w.w(dx * ((i * i + j * j + l * l) as f64).sqrt());
-                }
-            }
-        }
-    } else {
-        let w = KernelChoice::<2>::new(kind, h);
-        for i in -k..=k {
-            for j in -k..=k {
-                sum += w.w(dx * ((i * i + j * j) as f64).sqrt());
-            }
-        }
-    }
-    sum
 }
 
 /// One benchmark point as a farm task ([`run_point`]).
@@ -617,6 +559,7 @@ pub fn write(out: &Path, rows: &[BenchRow], title: &str, t_end: f64) -> Result<(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::validate::{ff_profile, kirkwood_buff_sigma};
 
     #[test]
     fn a_finer_spacing_keeps_mass_and_mean_field_tension() {

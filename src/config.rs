@@ -70,6 +70,12 @@ pub struct SceneConfig {
     /// the cap start's contact angle (degrees, in [20, 160]): 90 = a half ball; a run started
     /// above and below the angle it should reach brackets its contact-angle hysteresis
     pub cap_angle_deg: f64,
+    /// the particle count of a mass ([`crate::scene::particle_count`]) scaled by this and
+    /// rounded where `n_particles` is 0: a drop on a lattice refined to f·Δx with its mass kept
+    /// has f^−D of the base's particles (`validate --spacings`, [`crate::validate::refined`]);
+    /// 1 = the count as it is
+    #[serde(default = "one")]
+    pub count_scale: f64,
 }
 
 /// The droplet's starting shape (`scene.start`).
@@ -415,6 +421,7 @@ impl Config {
                 start: StartShape::Block,
                 pack_iterations: 0,
                 cap_angle_deg: 90.0,
+                count_scale: 1.0,
             },
             fluid: FluidConfig {
                 rho0: 1000.0,
@@ -580,6 +587,12 @@ impl Config {
             )));
         }
         in_range("scene.cap_angle_deg", s.cap_angle_deg, 20.0, 160.0)?;
+        if !(s.count_scale > 0.0 && s.count_scale <= 1000.0) {
+            return Err(invalid(format!(
+                "scene.count_scale must be in (0, 1000] (got {}): the factor on a mass's particle count",
+                s.count_scale
+            )));
+        }
         Ok(())
     }
 
@@ -1094,6 +1107,14 @@ mod tests {
             (
                 "scene.cap_angle_deg=170",
                 "scene.cap_angle_deg must be in [20, 160]",
+            ),
+            (
+                "scene.count_scale=0",
+                "scene.count_scale must be in (0, 1000]",
+            ),
+            (
+                "scene.count_scale=nan",
+                "scene.count_scale must be in (0, 1000]",
             ),
             (
                 "scene.pack_iterations=200000",

@@ -18,7 +18,7 @@ pub struct ValidateArgs {
     #[arg(long)]
     quick: bool,
     /// output folder [default: reports/runs/validate-<dim>d, with --rayleigh reports/runs/rayleigh-<dim>d,
-    /// with --laplace reports/runs/laplace-<dim>d];
+    /// with --laplace reports/runs/laplace-<dim>d, with --equilibrium reports/runs/equilibrium-<dim>d];
     /// each finished run is kept in its `answers/`, so the same command resumes an interrupted job
     #[arg(long)]
     out: Option<PathBuf>,
@@ -49,13 +49,36 @@ pub struct ValidateArgs {
     /// show whether the centre pressure's offset stays as R grows
     #[arg(long, value_name = "MASSES", conflicts_with = "rayleigh")]
     laplace_masses: Option<String>,
-    /// run the free drops of the Laplace rows at this many jitter seeds (the configured
-    /// `scene.seed` and those after it) and judge every Laplace route over them as well: the
-    /// seeds' mean, its error their spread (one run's drops scatter about their line beyond
-    /// their sampling errors; docs/physics.md, finding 31)
+    /// run the free drops of the Laplace rows (with --equilibrium: the equilibrium drops) at
+    /// this many jitter seeds (the configured `scene.seed` and those after it) and judge every
+    /// Laplace route over them as well: the seeds' mean, its error their spread (one run's
+    /// drops scatter about their line beyond their sampling errors; docs/physics.md, finding 31)
     #[arg(long, default_value_t = 1, conflicts_with = "rayleigh",
           value_parser = clap::value_parser!(u64).range(1..=100))]
     seeds: u64,
+    /// only the equilibrium angles: the plan's drops on a uniformly wetted wall without gravity
+    /// (10, 20, 30 mg at ratios 0.3, 0.5, 0.7), at each of `--spacings` and `--seeds`, with
+    /// their large-drop limits and, over two or more spacings, whether the two finest agree
+    /// within 2° with seed sds of at most 3°
+    #[arg(long, conflicts_with_all = ["rayleigh", "laplace", "quick"])]
+    equilibrium: bool,
+    /// with --equilibrium: the drops' masses (mg, comma-separated) instead of 10, 20, 30
+    #[arg(long, value_name = "MASSES", requires = "equilibrium")]
+    equilibrium_masses: Option<String>,
+    /// with --equilibrium: how long each drop runs (s) [default: the plan's 0.08]; its angle is
+    /// the mean over the last quarter
+    #[arg(long, value_name = "S", requires = "equilibrium")]
+    equilibrium_t: Option<f64>,
+    /// with --equilibrium: the lattice spacings as factors of the configuration's Δx
+    /// (comma-separated, e.g. 1,0.6667,0.5), each with h/Δx, the drops' masses and the
+    /// mean-field σ kept, c ∝ Δx^−½ and Δt at the same fraction of the sound CFL limit
+    #[arg(
+        long,
+        value_name = "FACTORS",
+        requires = "equilibrium",
+        default_value = "1"
+    )]
+    spacings: String,
     /// with --rayleigh: kick strengths relative to the standard one (comma-separated): a linear
     /// mode's frequency does not depend on them
     #[arg(long, value_name = "KICKS", requires = "rayleigh", default_value = "1")]
@@ -87,6 +110,9 @@ pub fn validate(a: ValidateArgs) -> ExitCode {
     };
     if let Some(masses) = &a.rayleigh {
         return rayleigh_sweep(&a, &cfg, masses, &pool);
+    }
+    if a.equilibrium {
+        return equilibrium_convergence(&a, &cfg, &pool);
     }
     let dim = cfg.scene.dim;
     let out = a.out.clone().unwrap_or_else(|| {
@@ -177,6 +203,70 @@ fn finish(out: &Path, files: &[(&str, &[u8])], md: &str, started: std::time::Ins
         out.display()
     );
     ExitCode::SUCCESS
+}
+
+/// `validate --equilibrium`: the equilibrium drops at every spacing and seed, their table
+/// printed and written with its JSON and the base's config.
+fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadPool) -> ExitCode {
+    let spacings =
+        match super::parse_positive_list(&a.spacings, "--spacings", "spacing factors", "") {
+            Ok(s) => s,
+            Err(e) => return input_error(e),
+        };
+    let mut plan = validate::Plan::new(false);
+    if let Some(m) = &a.equilibrium_masses {
+        match super::parse_masses(m, "--equilibrium-masses") {
+            Ok(m) => plan.equilibrium_masses = m,
+            Err(e) => return input_error(e),
+        }
+    }
+    if let Some(t) = a.equilibrium_t {
+        if !(t.is_finite() && t > 0.0 && t <= 10.0) {
+            return input_error(format!(
+                "--equilibrium-t {t}: the drops' time must be in (0, 10] s"
+            ));
+        }
+        plan.equilibrium_t = t;
+    }
+    // every spacing is refused before anything runs
+    for &f in &spacings {
+        if let Err(e) = validate::refined(cfg, f) {
+            return input_error(format!("--spacings: {e}"));
+        }
+    }
+    let dim = cfg.scene.dim;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("reports/runs/equilibrium-{dim}d")));
+    let answers = match answers_of(a, &out) {
+        Ok(a) => a,
+        Err(e) => return input_error(e),
+    };
+    let started = std::time::Instant::now();
+    eprintln!(
+        "the {dim}D equilibrium drops of {:?} mg at spacings {spacings:?} × Δx, {} seed(s) …",
+        plan.equilibrium_masses, a.seeds
+    );
+    let s = match pool.install(|| {
+        validate::equilibrium_convergence(cfg, &plan, &spacings, a.seeds as usize, Some(&answers))
+    }) {
+        Ok(s) => s,
+        Err(e) => return input_error(e),
+    };
+    let md = validate::equilibrium_convergence_markdown(&s);
+    let (json, csv, toml) = (
+        serde_json::to_string_pretty(&s).expect("serialises"),
+        validate::csv(&s.checks),
+        cfg.to_toml(),
+    );
+    let files: [(&str, &[u8]); 4] = [
+        ("equilibrium.md", md.as_bytes()),
+        ("equilibrium.csv", &csv),
+        ("equilibrium.json", json.as_bytes()),
+        ("config.toml", toml.as_bytes()),
+    ];
+    finish(&out, &files, &md, started)
 }
 
 /// `validate --rayleigh`: the sweep, its table printed and written with its JSON and config.

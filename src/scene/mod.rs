@@ -50,7 +50,18 @@ pub fn fluid_count(cfg: &Config) -> usize {
     if cfg.scene.n_particles > 0 {
         cfg.scene.n_particles
     } else {
-        particle_count(cfg.scene.dim, cfg.scene.mass_mg, cfg.scene.particle_mass_kg)
+        mass_count(cfg)
+    }
+}
+
+/// The count of `scene.mass_mg`: [`particle_count`], scaled by `scene.count_scale` (a refined
+/// lattice's f^−D) and rounded where that is not 1.
+pub fn mass_count(cfg: &Config) -> usize {
+    let n = particle_count(cfg.scene.dim, cfg.scene.mass_mg, cfg.scene.particle_mass_kg);
+    if cfg.scene.count_scale == 1.0 {
+        n
+    } else {
+        (n as f64 * cfg.scene.count_scale).round() as usize
     }
 }
 
@@ -97,7 +108,7 @@ pub fn mass_mismatch(cfg: &Config) -> Option<String> {
         return None;
     }
     let m = cfg.scene.particle_mass_kg;
-    let n = particle_count(3, cfg.scene.mass_mg, m);
+    let n = mass_count(cfg);
     let total_mg = n as f64 * m * 1e6;
     ((total_mg / cfg.scene.mass_mg - 1.0).abs() > MASS_MISMATCH_TOLERANCE).then(|| {
         format!(

@@ -954,3 +954,101 @@ fn runs_that_cannot_read_a_key_share_their_stored_answer() {
     assert_eq!(answers.len(), 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `validate --equilibrium` over two spacings and two seeds: its Δx × 1 drops are those of
+/// the full validation's equilibrium runs on the same set (bit for bit), the finer spacing's
+/// drop has (1/0.8)² times the particles, every row is a mean over both seeds, and the two finest spacings give one
+/// convergence row per drop; bad input is a one-line error that writes nothing.
+#[test]
+fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
+    let out = crate::cli::tmp("equilibrium-study");
+    let o = out.to_str().unwrap();
+    let common = [
+        "validate",
+        "--dim",
+        "2",
+        "--equilibrium",
+        "--equilibrium-masses",
+        "10",
+        "--equilibrium-t",
+        "0.004",
+    ];
+    let mut args = common.to_vec();
+    args.extend_from_slice(&["--spacings", "1,0.8", "--seeds", "2", "--out", o]);
+    let (code, stdout, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("equilibrium angle converged, Δx × 0.8 against × 1, ratio 0.3, 10 mg"),
+        "{stdout}"
+    );
+    for f in [
+        "equilibrium.md",
+        "equilibrium.csv",
+        "equilibrium.json",
+        "config.toml",
+    ] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 0, "{f}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("equilibrium.json")).unwrap())
+            .unwrap();
+    let levels = j["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 2);
+    assert_eq!(levels[1]["seeds"], serde_json::json!([1, 2]));
+    let n = |l: &serde_json::Value| l["particles"][0].as_f64().unwrap();
+    assert_eq!(n(&levels[0]), 440.0, "the thesis's 2D 10 mg drop");
+    assert!((n(&levels[1]) / n(&levels[0]) / 0.8f64.powi(-2) - 1.0).abs() < 0.02);
+    // the Δx × 1 level is the full plan's equilibrium runs of the base, seed 1
+    let base = Config::resolve(Some(2), None, &[]).unwrap();
+    let direct = validate::equilibrium_sizes(&base, &[10.0], &[0.3, 0.5, 0.7], 0.004, None);
+    let first = levels[0]["runs"][0].as_array().unwrap();
+    for (d, r) in direct.iter().zip(first) {
+        assert_eq!(r["measured_deg"].as_f64(), Some(d.measured_deg), "{r}");
+    }
+    assert!(
+        (levels[1]["dx_m"].as_f64().unwrap() / levels[0]["dx_m"].as_f64().unwrap() - 0.8).abs()
+            < 1e-12
+    );
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        assert_eq!(r["theta_deg"]["n"], 2, "{r}");
+        assert!(
+            r["theta_deg"]["sd"].as_f64().unwrap() > 0.0,
+            "two seeds differ: {r}"
+        );
+    }
+    let converged: Vec<_> = j["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["check"].as_str().unwrap().contains("converged"))
+        .collect();
+    assert_eq!(converged.len(), 3);
+    std::fs::remove_dir_all(&out).ok();
+    let bad: &[(&[&str], &str)] = &[
+        (
+            &["--spacings", "1,0"],
+            "--spacings: spacing factors must be positive",
+        ),
+        (
+            &["--spacings", "1,5"],
+            "spacing factor 5: Δx is scaled by a factor in (0, 4]",
+        ),
+        (&["--equilibrium-masses", "10,x"], "`x` is not a number"),
+        (&["--equilibrium-t", "0"], "--equilibrium-t 0"),
+        (&["--laplace"], "--laplace"),
+    ];
+    for (extra, needle) in bad {
+        let mut args = vec!["validate", "--dim", "2", "--equilibrium", "--out", o];
+        args.extend_from_slice(extra);
+        let (code, _, err) = crate::cli::dropcal(&args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert!(!out.exists(), "{extra:?} wrote {}", out.display());
+    }
+    let (code, _, err) =
+        crate::cli::dropcal(&["validate", "--dim", "2", "--spacings", "1", "--out", o]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--equilibrium"), "{err}");
+}
