@@ -272,6 +272,24 @@ pub fn size_limit_checks(limits: &[SizeLimit]) -> Vec<Check> {
         .collect()
 }
 
+/// A stable 10 mg drop at `ratio` (Young's angle 90°) that stopped at `above` and `below`
+/// from its two starts: the record the tests of the judges build.
+#[cfg(test)]
+pub(crate) fn bracketed(ratio: f64, above: f64, below: f64) -> Equilibrium {
+    Equilibrium {
+        ratio,
+        mass_mg: 10.0,
+        contact_radius_m: f64::NAN,
+        predicted_deg: 90.0,
+        measured_deg: mean_cosine_angle_deg(above, below),
+        spread_deg: 0.5 * (above - below),
+        stable: true,
+        from_above_deg: Some(above),
+        from_below_deg: Some(below),
+        first_layer_dx: None,
+    }
+}
+
 /// One equilibrium run as a farm task: the drop of `cfg` (gravity off, s_fn = s_fw) at the
 /// effective strength ratio `ratio`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -512,18 +530,7 @@ mod tests {
     /// span; one that hardly left its starts fails even though their midpoint is Young's.
     #[test]
     fn a_pinned_bracket_fails_however_near_its_midpoint_is() {
-        let row = |above: f64, below: f64| Equilibrium {
-            ratio: 0.5,
-            mass_mg: 10.0,
-            contact_radius_m: f64::NAN,
-            predicted_deg: 90.0,
-            measured_deg: mean_cosine_angle_deg(above, below),
-            spread_deg: 0.5 * (above - below),
-            stable: true,
-            from_above_deg: Some(above),
-            from_below_deg: Some(below),
-            first_layer_dx: None,
-        };
+        let row = |above: f64, below: f64| bracketed(0.5, above, below);
         let v = |e: Equilibrium| equilibrium_checks(&[e])[0].verdict;
         assert_eq!(v(row(101.4, 81.9)), Verdict::Pass);
         assert_eq!(v(row(114.1, 67.9)), Verdict::Warn);

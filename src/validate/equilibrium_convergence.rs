@@ -254,8 +254,8 @@ pub fn convergence_checks(rows: &[EquilibriumRow], spacings: &[f64]) -> Vec<Chec
                 "°",
                 (0.0, 0.0),
                 format!(
-                    "seed means {:.1}° ± {:.1}° and {:.1}° ± {:.1}° (sd, {} and {} seeds): \
-                     they differ by {diff:+.1}° (within {CONVERGED_DEG}° passes){}",
+                    "θ {:.1}° ± {:.1}° and {:.1}° ± {:.1}° (seed mean ± sd over {} and {} \
+                     seeds): they differ by {diff:+.1}° (within {CONVERGED_DEG}° passes){}",
                     fine.theta_deg.mean,
                     fine.theta_deg.sd,
                     coarse.theta_deg.mean,
@@ -286,12 +286,11 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
         markdown(&s.checks)
     );
     out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    let pm = |x: SeedStat| {
-        if x.n == 0 {
-            "–".to_string()
-        } else {
-            format!("{:.1} ± {:.1}", x.mean, x.sd)
-        }
+    // one seed has no spread to show
+    let pm = |x: SeedStat| match x.n {
+        0 => "–".to_string(),
+        1 => format!("{:.1}", x.mean),
+        _ => format!("{:.1} ± {:.1}", x.mean, x.sd),
     };
     for r in &s.rows {
         let l = s
@@ -333,16 +332,9 @@ mod tests {
 
     fn drop(ratio: f64, above: f64, below: f64) -> Equilibrium {
         Equilibrium {
-            ratio,
-            mass_mg: 10.0,
             contact_radius_m: 1e-3,
-            predicted_deg: 90.0,
-            measured_deg: mean_cosine_angle_deg(above, below),
-            spread_deg: 0.5 * (above - below),
-            stable: true,
-            from_above_deg: Some(above),
-            from_below_deg: Some(below),
             first_layer_dx: Some(0.5),
+            ..bracketed(ratio, above, below)
         }
     }
 
