@@ -30,33 +30,6 @@ pub struct EquilibriumLevel {
     pub runs: Vec<Vec<Equilibrium>>,
 }
 
-/// A sample's mean and sd over the seeds that read it.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct SeedStat {
-    pub mean: f64,
-    pub sd: f64,
-    pub n: usize,
-}
-
-impl SeedStat {
-    /// Mean and sample sd of the finite values (NaN for none; sd 0 for one).
-    pub fn of(xs: impl Iterator<Item = f64>) -> Self {
-        let v: Vec<f64> = xs.filter(|x| x.is_finite()).collect();
-        match crate::stats::mean_and_variance(v.iter().copied()) {
-            Some((m, var)) => SeedStat {
-                mean: m,
-                sd: var.sqrt(),
-                n: v.len(),
-            },
-            None => SeedStat {
-                mean: f64::NAN,
-                sd: f64::NAN,
-                n: 0,
-            },
-        }
-    }
-}
-
 /// One drop (mass and ratio) at one spacing over its seeds.
 #[derive(Clone, Debug, Serialize)]
 pub struct EquilibriumRow {
@@ -65,13 +38,13 @@ pub struct EquilibriumRow {
     pub ratio: f64,
     pub young_deg: f64,
     /// θ = arccos of the mean cosine of the advancing and receding starts (or the block
-    /// start's angle), over the seeds
-    pub theta_deg: SeedStat,
-    pub advancing_deg: SeedStat,
-    pub receding_deg: SeedStat,
+    /// start's angle), over the seeds ([`seed_spread`])
+    pub theta_deg: SeedSpread,
+    pub advancing_deg: SeedSpread,
+    pub receding_deg: SeedSpread,
     /// the contact radius over the support h
-    pub contact_radius_h: SeedStat,
-    pub first_layer_dx: SeedStat,
+    pub contact_radius_h: SeedSpread,
+    pub first_layer_dx: SeedSpread,
 }
 
 /// The study's record (written as JSON beside its table, as [`Validation`] is).
@@ -88,9 +61,11 @@ pub struct EquilibriumConvergence {
 /// stable only if every seed's drop was; the rows [`equilibrium_checks`] and [`size_limits`]
 /// judge.
 fn seed_mean(drops: &[&Equilibrium]) -> Equilibrium {
-    let m = |f: &dyn Fn(&Equilibrium) -> f64| SeedStat::of(drops.iter().map(|e| f(e))).mean;
+    let m = |f: &dyn Fn(&Equilibrium) -> f64| {
+        seed_spread("", drops.iter().map(|e| f(e)).collect()).mean
+    };
     let opt = |f: &dyn Fn(&Equilibrium) -> Option<f64>| {
-        let s = SeedStat::of(drops.iter().filter_map(|e| f(e)));
+        let s = seed_spread("", drops.iter().filter_map(|e| f(e)).collect());
         (s.n > 0).then_some(s.mean)
     };
     let e = drops[0];
@@ -123,9 +98,13 @@ pub fn equilibrium_convergence(
     if spacings.is_empty() || seeds == 0 {
         return Err("the study needs at least one spacing and one seed".into());
     }
+    // every spacing refined before any runs: a bad factor is refused up front
+    let refined_sets = spacings
+        .iter()
+        .map(|&f| refined(base, f))
+        .collect::<Result<Vec<Config>, String>>()?;
     let mut levels = Vec::new();
-    for &f in spacings {
-        let c = refined(base, f)?;
+    for (&f, c) in spacings.iter().zip(refined_sets) {
         let seed_list: Vec<u64> = (0..seeds as u64).map(|k| base.scene.seed + k).collect();
         let runs = seed_list
             .iter()
@@ -190,33 +169,33 @@ pub fn equilibrium_convergence(
 
 /// Each drop of a level as its seeds' mean ([`seed_mean`]), in the runs' order.
 fn level_means(l: &EquilibriumLevel) -> Vec<Equilibrium> {
+    per_drop(l).map(|drops| seed_mean(&drops)).collect()
+}
+
+/// Each drop of a level (mass, ratio) with its seeds' runs, in the runs' order.
+fn per_drop(l: &EquilibriumLevel) -> impl Iterator<Item = Vec<&Equilibrium>> {
     let n = l.runs.first().map_or(0, Vec::len);
-    (0..n)
-        .map(|i| {
-            let drops: Vec<&Equilibrium> = l.runs.iter().map(|r| &r[i]).collect();
-            seed_mean(&drops)
-        })
-        .collect()
+    (0..n).map(move |i| l.runs.iter().map(|r| &r[i]).collect())
 }
 
 /// The study's rows: every drop of every level over its seeds.
 pub fn convergence_rows(levels: &[EquilibriumLevel]) -> Vec<EquilibriumRow> {
     let mut rows = Vec::new();
     for l in levels {
-        let n = l.runs.first().map_or(0, Vec::len);
-        for i in 0..n {
-            let drops: Vec<&Equilibrium> = l.runs.iter().map(|r| &r[i]).collect();
-            let s = |f: &dyn Fn(&Equilibrium) -> f64| SeedStat::of(drops.iter().map(|e| f(e)));
+        for drops in per_drop(l) {
+            let s = |route: &str, f: &dyn Fn(&Equilibrium) -> f64| {
+                seed_spread(route, drops.iter().map(|e| f(e)).collect())
+            };
             rows.push(EquilibriumRow {
                 spacing_factor: l.spacing_factor,
                 mass_mg: drops[0].mass_mg,
                 ratio: drops[0].ratio,
                 young_deg: drops[0].predicted_deg,
-                theta_deg: s(&|e| e.measured_deg),
-                advancing_deg: s(&|e| e.from_above_deg.unwrap_or(f64::NAN)),
-                receding_deg: s(&|e| e.from_below_deg.unwrap_or(f64::NAN)),
-                contact_radius_h: s(&|e| e.contact_radius_m / l.h_m),
-                first_layer_dx: s(&|e| e.first_layer_dx.unwrap_or(f64::NAN)),
+                theta_deg: s("θ", &|e| e.measured_deg),
+                advancing_deg: s("θ_A", &|e| e.from_above_deg.unwrap_or(f64::NAN)),
+                receding_deg: s("θ_R", &|e| e.from_below_deg.unwrap_or(f64::NAN)),
+                contact_radius_h: s("a/h", &|e| e.contact_radius_m / l.h_m),
+                first_layer_dx: s("first layer", &|e| e.first_layer_dx.unwrap_or(f64::NAN)),
             });
         }
     }
@@ -238,7 +217,7 @@ pub fn convergence_checks(rows: &[EquilibriumRow], spacings: &[f64]) -> Vec<Chec
         .filter_map(|fine| {
             let coarse = at(f1).find(|r| r.mass_mg == fine.mass_mg && r.ratio == fine.ratio)?;
             let diff = fine.theta_deg.mean - coarse.theta_deg.mean;
-            let sds = [fine.theta_deg, coarse.theta_deg];
+            let sds = [&fine.theta_deg, &coarse.theta_deg];
             let sd_judged = sds.iter().all(|s| s.n >= 2);
             let sd_ok = sds.iter().all(|s| s.sd <= SEED_SD_DEG);
             let mut c = Check::ratio(
@@ -287,7 +266,7 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
     );
     out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     // one seed has no spread to show
-    let pm = |x: SeedStat| match x.n {
+    let pm = |x: &SeedSpread| match x.n {
         0 => "–".to_string(),
         1 => format!("{:.1}", x.mean),
         _ => format!("{:.1} ± {:.1}", x.mean, x.sd),
@@ -315,10 +294,10 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
             r.young_deg,
             r.theta_deg.n,
             l.seeds.len(),
-            pm(r.theta_deg),
+            pm(&r.theta_deg),
             r.theta_deg.mean - r.young_deg,
-            pm(r.advancing_deg),
-            pm(r.receding_deg),
+            pm(&r.advancing_deg),
+            pm(&r.receding_deg),
             r.contact_radius_h.mean,
             r.first_layer_dx.mean,
         );
@@ -399,7 +378,7 @@ mod tests {
         assert!(!m.stable);
         assert_eq!(m.from_above_deg, Some(100.0));
         assert!((m.measured_deg - good.measured_deg).abs() < 1e-12);
-        let s = SeedStat::of([1.0, f64::NAN, 3.0].into_iter());
+        let s = seed_spread("", vec![1.0, f64::NAN, 3.0]);
         assert_eq!((s.mean, s.n), (2.0, 2));
         assert!((s.sd - 2f64.sqrt()).abs() < 1e-12);
     }
