@@ -299,11 +299,7 @@ pub fn configure(base: &Config, pt: &Point) -> Result<Config, String> {
     if let Some(seed) = pt.seed {
         c.scene.seed = seed;
     }
-    let n0 = crate::scene::particle_count(
-        base.scene.dim,
-        base.scene.mass_mg,
-        base.scene.particle_mass_kg,
-    );
+    let n0 = crate::scene::mass_count(base);
     let d = base.scene.dim as i32;
     c.scene.n_particles = ((n0 as f64) * pt.spacing_factor.powi(-d)).round() as usize;
     let h = c.sph.h;
@@ -608,6 +604,30 @@ mod tests {
                 wide.scene.particle_mass_kg / base.scene.particle_mass_kg
             );
         }
+    }
+
+    /// A base already refined (`scene.count_scale`, as `validate::refined` sets it) keeps its
+    /// own count: a point scales the base's mass count, not the thesis's.
+    #[test]
+    fn a_point_scales_the_base_count_of_its_mass() {
+        let mut base = Config::defaults(3).unwrap();
+        let n0 = crate::scene::particle_count(3, 10.0, base.scene.particle_mass_kg);
+        let pt = |f: f64| Point {
+            sweep: "spacing".into(),
+            spacing_factor: f,
+            h_over_dx: None,
+            dt_factor: Some(0.8),
+            seed: None,
+            keep_compression: false,
+        };
+        assert_eq!(configure(&base, &pt(1.0)).unwrap().scene.n_particles, n0);
+        base.scene.count_scale = 8.0;
+        assert_eq!(
+            configure(&base, &pt(1.0)).unwrap().scene.n_particles,
+            8 * n0
+        );
+        let half = configure(&base, &pt(0.5)).unwrap().scene.n_particles;
+        assert_eq!(half, 64 * n0);
     }
 
     fn conv_row(f: f64, seed: u64, r: f64, a: f64, stable: bool) -> BenchRow {
