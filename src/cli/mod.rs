@@ -81,7 +81,7 @@ impl Command {
 #[derive(clap::Args)]
 struct ReportArgs {
     /// a calibration's or a simulation's output folder (with its summary.json)
-    #[arg(long, required_unless_present_any = ["history", "laplace_seeds"])]
+    #[arg(long, required_unless_present_any = ["history", "laplace_seeds", "equilibrium"])]
     from: Option<PathBuf>,
     /// instead: draw the regression history (reports/history.csv) as history.png/svg beside it
     /// (or into --out)
@@ -96,6 +96,13 @@ struct ReportArgs {
     /// line goes through, gathered from all the folders [default: the first seed's drops]
     #[arg(long, value_name = "MASSES", requires = "laplace_seeds")]
     laplace_masses: Option<String>,
+    /// instead: saved `validate --equilibrium` studies of one base (comma-separated folders,
+    /// e.g. other seeds or masses run apart) judged together by this build, their levels in
+    /// the folders' order, as equilibrium.md/.csv/.json and config.toml in --out [default:
+    /// reports/runs/equilibrium-merged]; the same drops (spacing and mass) in two folders are
+    /// refused
+    #[arg(long, value_name = "DIRS", conflicts_with_all = ["from", "history", "laplace_seeds"])]
+    equilibrium: Option<String>,
     /// where to write [default: FROM/report]
     #[arg(long)]
     out: Option<PathBuf>,
@@ -329,10 +336,18 @@ fn report(a: &ReportArgs) -> Result<PathBuf, String> {
         };
         return dropcal::validate::write_laplace_seeds(&out, &dirs, masses.as_deref());
     }
+    if let Some(dirs) = &a.equilibrium {
+        let dirs: Vec<PathBuf> = dirs.split(',').map(|d| PathBuf::from(d.trim())).collect();
+        let out = a
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("reports/runs/equilibrium-merged"));
+        return dropcal::validate::write_equilibrium_of_folders(&out, &dirs);
+    }
     let from = a
         .from
         .as_ref()
-        .expect("clap requires --from, --history or --laplace-seeds");
+        .expect("clap requires --from, --history, --laplace-seeds or --equilibrium");
     let res = dropcal::report::load_results(from)?;
     let obs = experiment::load(&a.data).map_err(|e| e.to_string())?;
     let thesis = dropcal::report::thesis::load(&a.thesis, res.dim)?;
@@ -462,6 +477,7 @@ fn calibrate_inner(a: CalibrateArgs) -> Result<ExitCode, String> {
         history: None,
         laplace_seeds: None,
         laplace_masses: None,
+        equilibrium: None,
         out: None,
         data: a.data.clone(),
         thesis: a.data.with_file_name("thesis_results.csv"),

@@ -190,6 +190,40 @@ pub struct SizeLimit {
     pub max_residual_deg: f64,
 }
 
+/// The line cos θ = cos θ∞ − k·x fitted by least squares to drops' angles `theta_deg` at `x`
+/// (the modified Young's relation with x = 1/a, or any size variable).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleLimit {
+    /// θ∞ = arccos of the intercept (NaN when it leaves [−1, 1])
+    pub limit_deg: f64,
+    /// k: positive when small drops (large x) stand steeper than large ones
+    pub slope: f64,
+    /// the largest gap between a drop's angle and the line's (degrees)
+    pub max_residual_deg: f64,
+}
+
+/// [`AngleLimit`] of the drops at `x` with angles `theta_deg`; `None` with fewer than two
+/// distinct x.
+pub fn angle_limit(x: &[f64], theta_deg: &[f64]) -> Option<AngleLimit> {
+    let y: Vec<f64> = theta_deg.iter().map(|t| t.to_radians().cos()).collect();
+    let (c0, slope, _) = fit_line(x, &y)?;
+    let on_line = |xi: f64| (c0 + slope * xi).clamp(-1.0, 1.0).acos().to_degrees();
+    let max_residual_deg = theta_deg
+        .iter()
+        .zip(x)
+        .map(|(t, &xi)| (t - on_line(xi)).abs())
+        .fold(0.0, f64::max);
+    Some(AngleLimit {
+        limit_deg: if (-1.0..=1.0).contains(&c0) {
+            c0.acos().to_degrees()
+        } else {
+            f64::NAN
+        },
+        slope: -slope,
+        max_residual_deg,
+    })
+}
+
 /// One [`SizeLimit`] per ratio of `eq` (in the order the ratios first appear) that has two or
 /// more drop sizes with a finite angle, pinned drops ([`Equilibrium::pinned`]) left out.
 pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
@@ -212,28 +246,15 @@ pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
                 })
                 .collect();
             let x: Vec<f64> = rows.iter().map(|e| 1.0 / e.contact_radius_m).collect();
-            let y: Vec<f64> = rows
-                .iter()
-                .map(|e| e.measured_deg.to_radians().cos())
-                .collect();
-            let (c0, slope, _) = fit_line(&x, &y)?;
-            let on_line = |xi: f64| (c0 + slope * xi).clamp(-1.0, 1.0).acos().to_degrees();
-            let max_residual_deg = rows
-                .iter()
-                .zip(&x)
-                .map(|(e, &xi)| (e.measured_deg - on_line(xi)).abs())
-                .fold(0.0, f64::max);
+            let theta: Vec<f64> = rows.iter().map(|e| e.measured_deg).collect();
+            let fit = angle_limit(&x, &theta)?;
             Some(SizeLimit {
                 ratio: r,
                 predicted_deg: rows[0].predicted_deg,
-                limit_deg: if (-1.0..=1.0).contains(&c0) {
-                    c0.acos().to_degrees()
-                } else {
-                    f64::NAN
-                },
-                lambda_m: -slope,
+                limit_deg: fit.limit_deg,
+                lambda_m: fit.slope,
                 masses_mg: rows.iter().map(|e| e.mass_mg).collect(),
-                max_residual_deg,
+                max_residual_deg: fit.max_residual_deg,
             })
         })
         .collect()

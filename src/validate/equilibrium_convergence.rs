@@ -47,14 +47,86 @@ pub struct EquilibriumRow {
     pub first_layer_dx: SeedSpread,
 }
 
-/// The study's record (written as JSON beside its table, as [`Validation`] is).
+/// One ratio's drops of every spacing and mass (seed means, pinned ones left out) on one
+/// modified Young's line twice: cos θ = cos θ∞ − κ·h/a, a size correction in supports (the
+/// lattice's), and cos θ = cos θ∞ − λ/a with one λ in metres (a line tension of the liquid,
+/// [`size_limits`]). Across spacings the two differ: the smaller residual says which the finite
+/// drops follow, and θ∞ of the first is the large-drop angle the resolution converges to.
 #[derive(Clone, Debug, Serialize)]
+pub struct LatticeLimit {
+    pub ratio: f64,
+    pub young_deg: f64,
+    /// in supports: θ∞, κ = λ/h and the largest residual (degrees)
+    pub limit_deg: f64,
+    pub kappa: f64,
+    pub max_residual_deg: f64,
+    /// in metres: θ∞, λ (m) and the largest residual (degrees)
+    pub metric_limit_deg: f64,
+    pub lambda_m: f64,
+    pub metric_max_residual_deg: f64,
+    /// the drops on the line: (spacing factor, mass in mg)
+    pub drops: Vec<(f64, f64)>,
+}
+
+/// The study's record (written as JSON beside its table, as [`Validation`] is). Read back
+/// ([`equilibrium_of_folders`]), only the runs are taken: the rows, limits and checks are
+/// derived from them anew ([`EquilibriumConvergence::judged`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EquilibriumConvergence {
     pub dim: usize,
+    /// how long each drop ran (s); `None` in a record older than this field
+    #[serde(default)]
+    pub equilibrium_t_s: Option<f64>,
     pub levels: Vec<EquilibriumLevel>,
-    /// by spacing, then by mass, then by ratio
+    /// by level, then by mass, then by ratio
+    #[serde(skip_deserializing)]
     pub rows: Vec<EquilibriumRow>,
+    /// per ratio, with two or more spacings ([`lattice_limits`])
+    #[serde(skip_deserializing)]
+    pub lattice_limits: Vec<LatticeLimit>,
+    #[serde(skip_deserializing)]
     pub checks: Vec<Check>,
+}
+
+impl EquilibriumConvergence {
+    /// The record of `levels`: every drop's row over its seeds, each level's equilibrium and
+    /// large-drop checks on its seed means, each drop's convergence row over its two finest
+    /// spacings and each ratio's limit over the spacings.
+    pub fn judged(
+        dim: usize,
+        equilibrium_t_s: Option<f64>,
+        levels: Vec<EquilibriumLevel>,
+    ) -> EquilibriumConvergence {
+        let rows = convergence_rows(&levels);
+        let mut checks = Vec::new();
+        for l in &levels {
+            let means = level_means(l);
+            let tag = |mut c: Check| {
+                c.check = format!(
+                    "Δx × {}: {}",
+                    crate::output::short(l.spacing_factor),
+                    c.check
+                );
+                if l.seeds.len() > 1 {
+                    c.note = format!("the mean of {} seeds; {}", l.seeds.len(), c.note);
+                }
+                c
+            };
+            checks.extend(equilibrium_checks(&means).into_iter().map(tag));
+            checks.extend(size_limit_checks(&size_limits(&means)).into_iter().map(tag));
+        }
+        checks.extend(convergence_checks(&rows));
+        let lattice_limits = lattice_limits(&levels);
+        checks.extend(lattice_limit_checks(&lattice_limits));
+        EquilibriumConvergence {
+            dim,
+            equilibrium_t_s,
+            levels,
+            rows,
+            lattice_limits,
+            checks,
+        }
+    }
 }
 
 /// The seeds' mean drop of one (mass, ratio): each angle the mean over the seeds that read it,
@@ -140,31 +212,108 @@ pub fn equilibrium_convergence(
             runs,
         });
     }
-    let rows = convergence_rows(&levels);
-    let mut checks = Vec::new();
-    for l in &levels {
-        let means = level_means(l);
-        let tag = |mut c: Check| {
-            c.check = format!(
-                "Δx × {}: {}",
-                crate::output::short(l.spacing_factor),
-                c.check
-            );
-            if l.seeds.len() > 1 {
-                c.note = format!("the mean of {} seeds; {}", l.seeds.len(), c.note);
-            }
-            c
-        };
-        checks.extend(equilibrium_checks(&means).into_iter().map(tag));
-        checks.extend(size_limit_checks(&size_limits(&means)).into_iter().map(tag));
-    }
-    checks.extend(convergence_checks(&rows, spacings));
-    Ok(EquilibriumConvergence {
-        dim: base.scene.dim,
+    Ok(EquilibriumConvergence::judged(
+        base.scene.dim,
+        Some(plan.equilibrium_t),
         levels,
-        rows,
-        checks,
-    })
+    ))
+}
+
+/// One [`LatticeLimit`] per ratio (in the order the ratios first appear) with three or more
+/// finite, unpinned seed-mean drops over two or more spacings.
+pub fn lattice_limits(levels: &[EquilibriumLevel]) -> Vec<LatticeLimit> {
+    // (spacing factor, h, the seeds' mean drop)
+    let drops: Vec<(f64, f64, Equilibrium)> = levels
+        .iter()
+        .flat_map(|l| {
+            level_means(l)
+                .into_iter()
+                .map(move |e| (l.spacing_factor, l.h_m, e))
+        })
+        .filter(|(_, _, e)| {
+            e.measured_deg.is_finite() && e.contact_radius_m.is_finite() && !e.pinned()
+        })
+        .collect();
+    let mut ratios: Vec<f64> = Vec::new();
+    for (_, _, e) in &drops {
+        if !ratios.contains(&e.ratio) {
+            ratios.push(e.ratio);
+        }
+    }
+    ratios
+        .into_iter()
+        .filter_map(|r| {
+            let on: Vec<&(f64, f64, Equilibrium)> =
+                drops.iter().filter(|(_, _, e)| e.ratio == r).collect();
+            let spacings = on.iter().map(|d| d.0).fold(Vec::new(), |mut v, f| {
+                if !v.contains(&f) {
+                    v.push(f);
+                }
+                v
+            });
+            if on.len() < 3 || spacings.len() < 2 {
+                return None;
+            }
+            let theta: Vec<f64> = on.iter().map(|d| d.2.measured_deg).collect();
+            let in_h: Vec<f64> = on.iter().map(|d| d.1 / d.2.contact_radius_m).collect();
+            let in_m: Vec<f64> = on.iter().map(|d| 1.0 / d.2.contact_radius_m).collect();
+            let h = angle_limit(&in_h, &theta)?;
+            let m = angle_limit(&in_m, &theta)?;
+            Some(LatticeLimit {
+                ratio: r,
+                young_deg: on[0].2.predicted_deg,
+                limit_deg: h.limit_deg,
+                kappa: h.slope,
+                max_residual_deg: h.max_residual_deg,
+                metric_limit_deg: m.limit_deg,
+                lambda_m: m.slope,
+                metric_max_residual_deg: m.max_residual_deg,
+                drops: on.iter().map(|d| (d.0, d.2.mass_mg)).collect(),
+            })
+        })
+        .collect()
+}
+
+/// The lattice-limit rows: each ratio's θ∞ in supports within 5° of Young's, the metric
+/// line's fit beside it in the note.
+pub fn lattice_limit_checks(limits: &[LatticeLimit]) -> Vec<Check> {
+    limits
+        .iter()
+        .map(|l| {
+            let drops: Vec<String> = l
+                .drops
+                .iter()
+                .map(|(f, m)| format!("{m} mg at Δx × {}", crate::output::short(*f)))
+                .collect();
+            let mut c = Check::ratio(
+                format!(
+                    "large-drop equilibrium angle θ∞ over the spacings, s_fw M_fw = s_fn M_fw = {}·s_ff M_ff",
+                    l.ratio
+                ),
+                l.limit_deg,
+                l.young_deg,
+                "°",
+                (0.0, 0.0),
+                format!(
+                    "cos θ = cos θ∞ − κ h/a fitted over {} (a the contact radius, h the \
+                     support): κ = {:.3}, largest residual {:.1}°; with one λ in metres \
+                     (cos θ∞ − λ/a) θ∞ = {:.1}°, λ = {:.3} mm, largest residual {:.1}°",
+                    drops.join(", "),
+                    l.kappa,
+                    l.max_residual_deg,
+                    l.metric_limit_deg,
+                    l.lambda_m * 1e3,
+                    l.metric_max_residual_deg
+                ),
+            );
+            c.verdict = Verdict::judge(
+                l.limit_deg
+                    .is_finite()
+                    .then(|| (l.limit_deg - l.young_deg).abs() <= 5.0),
+            );
+            c
+        })
+        .collect()
 }
 
 /// Each drop of a level as its seeds' mean ([`seed_mean`]), in the runs' order.
@@ -202,20 +351,26 @@ pub fn convergence_rows(levels: &[EquilibriumLevel]) -> Vec<EquilibriumRow> {
     rows
 }
 
-/// With two or more spacings, one row per drop: its seed means at the two finest spacings
-/// within [`CONVERGED_DEG`], and the seed sd at both at most [`SEED_SD_DEG`] (with one seed the
-/// sd is not judged).
-pub fn convergence_checks(rows: &[EquilibriumRow], spacings: &[f64]) -> Vec<Check> {
-    let mut finest: Vec<f64> = spacings.to_vec();
-    finest.sort_by(f64::total_cmp);
-    if finest.len() < 2 {
-        return Vec::new();
+/// One row per drop (mass, ratio) read at two or more spacings: its seed means at its two
+/// finest spacings within [`CONVERGED_DEG`], and the seed sd at both at most [`SEED_SD_DEG`]
+/// (with one seed the sd is not judged).
+pub fn convergence_checks(rows: &[EquilibriumRow]) -> Vec<Check> {
+    let mut drops: Vec<(f64, f64)> = Vec::new();
+    for r in rows {
+        if !drops.contains(&(r.mass_mg, r.ratio)) {
+            drops.push((r.mass_mg, r.ratio));
+        }
     }
-    let (f0, f1) = (finest[0], finest[1]);
-    let at = |f: f64| rows.iter().filter(move |r| r.spacing_factor == f);
-    at(f0)
-        .filter_map(|fine| {
-            let coarse = at(f1).find(|r| r.mass_mg == fine.mass_mg && r.ratio == fine.ratio)?;
+    drops
+        .into_iter()
+        .filter_map(|(mass, ratio)| {
+            let mut at: Vec<&EquilibriumRow> = rows
+                .iter()
+                .filter(|r| r.mass_mg == mass && r.ratio == ratio)
+                .collect();
+            at.sort_by(|a, b| a.spacing_factor.total_cmp(&b.spacing_factor));
+            let (fine, coarse) = (*at.first()?, *at.get(1)?);
+            let (f0, f1) = (fine.spacing_factor, coarse.spacing_factor);
             let diff = fine.theta_deg.mean - coarse.theta_deg.mean;
             let sds = [&fine.theta_deg, &coarse.theta_deg];
             let sd_judged = sds.iter().all(|s| s.n >= 2);
@@ -233,12 +388,10 @@ pub fn convergence_checks(rows: &[EquilibriumRow], spacings: &[f64]) -> Vec<Chec
                 "°",
                 (0.0, 0.0),
                 format!(
-                    "θ {:.1}° ± {:.1}° and {:.1}° ± {:.1}° (seed mean ± sd over {} and {} \
-                     seeds): they differ by {diff:+.1}° (within {CONVERGED_DEG}° passes){}",
-                    fine.theta_deg.mean,
-                    fine.theta_deg.sd,
-                    coarse.theta_deg.mean,
-                    coarse.theta_deg.sd,
+                    "θ {} and {} (seed mean ± sd over {} and {} seeds): they differ by \
+                     {diff:+.1}° (within {CONVERGED_DEG}° passes){}",
+                    mean_sd(&fine.theta_deg, "°"),
+                    mean_sd(&coarse.theta_deg, "°"),
                     fine.theta_deg.n,
                     coarse.theta_deg.n,
                     if sd_judged {
@@ -257,25 +410,33 @@ pub fn convergence_checks(rows: &[EquilibriumRow], spacings: &[f64]) -> Vec<Chec
         .collect()
 }
 
+/// A seed mean (in `unit`), with its sd where two or more seeds read it: one seed has no
+/// spread to show.
+fn mean_sd(x: &SeedSpread, unit: &str) -> String {
+    match x.n {
+        0 => "–".to_string(),
+        1 => format!("{:.1}{unit}", x.mean),
+        _ => format!("{:.1}{unit} ± {:.1}{unit}", x.mean, x.sd),
+    }
+}
+
 /// The study as Markdown: the checks, then every drop's row.
 pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
     let mut out = format!(
-        "# Equilibrium angles at several resolutions, {}D\n\nEach spacing is the base at Δx × f with h/Δx, the drops' masses and the mean-field σ kept, c ∝ f^−½ (the cohesive compression kept) and Δt at the base's fraction of the sound CFL limit. Drops on a uniformly wetted wall without gravity, started above and below Young's angle (θ_A, θ_R); θ is arccos of their cosines' mean. Means ± sample sd over the seeds.\n\n{}\n",
+        "# Equilibrium angles at several resolutions, {}D\n\nEach spacing is the base at Δx × f with h/Δx, the drops' masses and the mean-field σ kept, c ∝ f^−½ (the cohesive compression kept) and Δt at the base's fraction of the sound CFL limit. Drops on a uniformly wetted wall without gravity, started above and below Young's angle (θ_A, θ_R); θ is arccos of their cosines' mean. Means ± sample sd over the seeds.{}\n\n{}\n",
         s.dim,
+        s.equilibrium_t_s.map_or(String::new(), |t| format!(
+            " Each drop ran {t} s, its angle the mean over the last quarter."
+        )),
         markdown(&s.checks)
     );
     out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    // one seed has no spread to show
-    let pm = |x: &SeedSpread| match x.n {
-        0 => "–".to_string(),
-        1 => format!("{:.1}", x.mean),
-        _ => format!("{:.1} ± {:.1}", x.mean, x.sd),
-    };
+    let pm = |x: &SeedSpread| mean_sd(x, "");
     for r in &s.rows {
         let l = s
             .levels
             .iter()
-            .find(|l| l.spacing_factor == r.spacing_factor)
+            .find(|l| l.spacing_factor == r.spacing_factor && l.masses_mg.contains(&r.mass_mg))
             .expect("a row's level");
         out += &format!(
             "| {} | {:.4} | {:.4} | {:.2} | {:.3e} | {} | {} | {} | {:.1} | {}/{} | {} | {:+.1} | {} | {} | {:.2} | {:.3} |\n",
@@ -303,6 +464,140 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
         );
     }
     out
+}
+
+/// The saved studies of `dirs` (each a folder with the `equilibrium.json` and `config.toml`
+/// that `dropcal validate --equilibrium` writes) as one record, judged anew
+/// ([`EquilibriumConvergence::judged`]): their levels in the folders' order, a level of the
+/// same spacing and masses as an earlier one joined to it as more seeds. Refused: a missing or
+/// malformed file, folders of another dimension, base configuration (but for `scene.seed`)
+/// or drop time, a seed twice, and levels that share only some masses.
+pub fn equilibrium_of_folders(
+    dirs: &[std::path::PathBuf],
+) -> Result<(Config, EquilibriumConvergence), String> {
+    let mut base: Option<(Config, String, &std::path::Path)> = None;
+    let mut dim = 0;
+    let mut t: Option<f64> = None;
+    let mut levels: Vec<EquilibriumLevel> = Vec::new();
+    if dirs.is_empty() {
+        return Err("no saved equilibrium study given".into());
+    }
+    for dir in dirs {
+        let cfg_path = dir.join("config.toml");
+        let text = std::fs::read_to_string(&cfg_path)
+            .map_err(|e| format!("cannot read {}: {e}", cfg_path.display()))?;
+        let cfg =
+            Config::from_toml_text(&text).map_err(|e| format!("{}: {e}", cfg_path.display()))?;
+        let saved: EquilibriumConvergence = crate::results::read_json(
+            &dir.join("equilibrium.json"),
+            "an equilibrium study (dropcal validate --equilibrium)",
+        )?;
+        // the seeds are the levels' own: a study run from another `scene.seed` joins
+        let toml = |c: &Config, seed: u64| {
+            let mut c = c.clone();
+            c.scene.seed = seed;
+            c.to_toml()
+        };
+        match &base {
+            None => {
+                dim = saved.dim;
+                base = Some((cfg.clone(), toml(&cfg, cfg.scene.seed), dir));
+            }
+            Some((first_cfg, first, first_dir)) => {
+                if saved.dim != dim {
+                    return Err(format!(
+                        "{}: a {}D study, {} is {dim}D",
+                        dir.display(),
+                        saved.dim,
+                        first_dir.display()
+                    ));
+                }
+                let this = toml(&cfg, first_cfg.scene.seed);
+                if let Some((a, b)) = first.lines().zip(this.lines()).find(|(a, b)| a != b) {
+                    return Err(format!(
+                        "{}: another base configuration than {}'s (`{b}` against `{a}`)",
+                        dir.display(),
+                        first_dir.display()
+                    ));
+                }
+            }
+        }
+        if let Some(s) = saved.equilibrium_t_s {
+            match t {
+                Some(t0) if t0 != s => {
+                    return Err(format!(
+                        "{}: drops run for {s} s, the other folders' for {t0} s",
+                        dir.display()
+                    ));
+                }
+                _ => t = Some(s),
+            }
+        }
+        for l in saved.levels {
+            let at = |what: &str| {
+                format!(
+                    "{}: the level at Δx × {} {what}",
+                    dir.display(),
+                    crate::output::short(l.spacing_factor)
+                )
+            };
+            if l.runs.len() != l.seeds.len() || l.runs.iter().any(|r| r.len() != l.runs[0].len()) {
+                return Err(at("does not hold one run list per seed"));
+            }
+            let same = |o: &EquilibriumLevel| {
+                o.spacing_factor == l.spacing_factor && o.masses_mg == l.masses_mg
+            };
+            if let Some(o) = levels.iter_mut().find(|o| same(o)) {
+                // more seeds of the same drops
+                if let Some(s) = l.seeds.iter().find(|s| o.seeds.contains(s)) {
+                    return Err(at(&format!("has seed {s} in an earlier folder too")));
+                }
+                let drops = |r: &[Equilibrium]| -> Vec<(f64, f64)> {
+                    r.iter().map(|e| (e.mass_mg, e.ratio)).collect()
+                };
+                if drops(&o.runs[0]) != drops(&l.runs[0]) {
+                    return Err(at("has other ratios than an earlier folder's"));
+                }
+                o.seeds.extend(l.seeds);
+                o.runs.extend(l.runs);
+                continue;
+            }
+            let overlap = levels.iter().any(|o| {
+                o.spacing_factor == l.spacing_factor
+                    && o.masses_mg.iter().any(|m| l.masses_mg.contains(m))
+            });
+            if overlap {
+                return Err(at(&format!(
+                    "shares some of its masses {:?} mg with an earlier folder's level",
+                    l.masses_mg
+                )));
+            }
+            levels.push(l);
+        }
+    }
+    let (cfg, _, _) = base.expect("one folder at least");
+    Ok((cfg, EquilibriumConvergence::judged(dim, t, levels)))
+}
+
+/// `dropcal report --equilibrium`: [`equilibrium_of_folders`] written into `out` as
+/// equilibrium.md/.csv/.json and the base's config.toml, each atomically; returns the
+/// Markdown's path.
+pub fn write_equilibrium_of_folders(
+    out: &std::path::Path,
+    dirs: &[std::path::PathBuf],
+) -> Result<std::path::PathBuf, String> {
+    let (cfg, s) = equilibrium_of_folders(dirs)?;
+    let md = equilibrium_convergence_markdown(&s);
+    let json = serde_json::to_string_pretty(&s).expect("serialises");
+    let (csv, toml) = (csv(&s.checks), cfg.to_toml());
+    let files: [(&str, &[u8]); 4] = [
+        ("equilibrium.md", md.as_bytes()),
+        ("equilibrium.csv", &csv),
+        ("equilibrium.json", json.as_bytes()),
+        ("config.toml", toml.as_bytes()),
+    ];
+    crate::output::write_files(out, &files)?;
+    Ok(out.join("equilibrium.md"))
 }
 
 #[cfg(test)]
@@ -346,7 +641,7 @@ mod tests {
         assert!((r.advancing_deg.mean - 101.0).abs() < 1e-12);
         assert!((r.advancing_deg.sd - 1.0).abs() < 1e-12);
         assert!((r.contact_radius_h.mean - 1e-3 / 3e-4).abs() < 1e-9);
-        let c = convergence_checks(&rows, &[1.0, 2.0 / 3.0, 0.5]);
+        let c = convergence_checks(&rows);
         assert_eq!(c.len(), 1);
         assert_eq!(c[0].verdict, Verdict::Pass, "{}", c[0].note);
         assert!(
@@ -356,13 +651,152 @@ mod tests {
         );
         // a gap of 3° between the two finest fails, as does a seed sd above 3°
         let far = level(2.0 / 3.0, &[(103.5, 93.5), (104.5, 94.5)]);
-        let c = convergence_checks(&convergence_rows(&[far, mid.clone()]), &[2.0 / 3.0, 0.5]);
+        let c = convergence_checks(&convergence_rows(&[far, mid.clone()]));
         assert_eq!(c[0].verdict, Verdict::Warn);
         let noisy = level(2.0 / 3.0, &[(96.0, 86.0), (106.0, 96.0)]);
-        let c = convergence_checks(&convergence_rows(&[noisy, mid]), &[2.0 / 3.0, 0.5]);
+        let c = convergence_checks(&convergence_rows(&[noisy, mid]));
         assert_eq!(c[0].verdict, Verdict::Warn, "{}", c[0].note);
         // one spacing: no convergence row
-        assert!(convergence_checks(&convergence_rows(&[coarse]), &[1.0]).is_empty());
+        assert!(convergence_checks(&convergence_rows(&[coarse])).is_empty());
+    }
+
+    /// Drops whose angle follows their size in supports fall on one line in h/a whatever the
+    /// spacing, and off the line in metres; a pinned drop stays off both; one spacing gives
+    /// no line.
+    #[test]
+    fn the_lattice_limit_separates_supports_from_metres() {
+        let on_line = |limit: f64, kappa: f64, h_over_a: f64| {
+            (limit.to_radians().cos() - kappa * h_over_a)
+                .acos()
+                .to_degrees()
+        };
+        let lvl = |f: f64| {
+            let h = 6e-4 * f;
+            let mut runs = Vec::new();
+            for (mass, a) in [(10.0, 1.2e-3), (30.0, 1.8e-3)] {
+                for (ratio, limit, young) in [(0.3, 110.0, 113.6), (0.5, 97.0, 90.0)] {
+                    let t = on_line(limit, 0.3, h / a);
+                    runs.push(Equilibrium {
+                        mass_mg: mass,
+                        contact_radius_m: a,
+                        predicted_deg: young,
+                        measured_deg: t,
+                        ..bracketed(ratio, t + 1.0, t - 1.0)
+                    });
+                }
+            }
+            EquilibriumLevel {
+                masses_mg: vec![10.0, 30.0],
+                particles: vec![1320, 3960],
+                runs: vec![runs],
+                ..level(f, &[(0.0, 0.0)])
+            }
+        };
+        let mut levels = vec![lvl(1.0), lvl(2.0 / 3.0), lvl(0.5)];
+        // a pinned 10 mg drop at 0.3 on the finest spacing is left out of its line
+        levels[2].runs[0][0].from_above_deg = Some(150.0);
+        levels[2].runs[0][0].from_below_deg = Some(100.0);
+        let l = lattice_limits(&levels);
+        assert_eq!(l.len(), 2);
+        assert_eq!(l[0].drops.len(), 5);
+        assert!(!l[0].drops.contains(&(0.5, 10.0)));
+        assert_eq!(l[1].drops.len(), 6);
+        for (x, limit) in l.iter().zip([110.0, 97.0]) {
+            assert!((x.limit_deg - limit).abs() < 1e-9, "{x:?}");
+            assert!((x.kappa - 0.3).abs() < 1e-9, "{x:?}");
+            assert!(x.max_residual_deg < 1e-9, "{x:?}");
+            // the same drops with one λ in metres: each radius reads three angles
+            assert!(x.metric_max_residual_deg > 1.0, "{x:?}");
+        }
+        let c = lattice_limit_checks(&l);
+        assert_eq!(c[0].verdict, Verdict::Pass, "{}", c[0].note);
+        assert_eq!(c[1].verdict, Verdict::Warn, "{}", c[1].note);
+        assert!(c[0].note.contains("30 mg at Δx × 0.5"), "{}", c[0].note);
+        assert!(lattice_limits(&levels[..1]).is_empty());
+    }
+
+    /// Saved studies join: more seeds of a level's drops are appended to it, other masses
+    /// stay their own level, and a seed twice, a partial overlap of masses, another base or
+    /// another dimension are refused, naming the folder.
+    #[test]
+    fn saved_studies_join_by_seed_and_refuse_what_does_not_fit() {
+        let root = std::env::temp_dir().join(format!("dropcal-eq-join-{}", std::process::id()));
+        let base = Config::defaults(3).unwrap();
+        let save = |name: &str, cfg: &Config, levels: Vec<EquilibriumLevel>| {
+            let dir = root.join(name);
+            let s = EquilibriumConvergence::judged(3, Some(0.08), levels);
+            let json = serde_json::to_string_pretty(&s).unwrap();
+            let toml = cfg.to_toml();
+            let files: [(&str, &[u8]); 2] = [
+                ("equilibrium.json", json.as_bytes()),
+                ("config.toml", toml.as_bytes()),
+            ];
+            crate::output::write_files(&dir, &files).unwrap();
+            dir
+        };
+        let seeded = |f: f64, seeds: &[u64], mass: f64| {
+            let mut l = level(f, &vec![(100.0, 90.0); seeds.len()]);
+            l.seeds = seeds.to_vec();
+            l.masses_mg = vec![mass];
+            for r in &mut l.runs {
+                r[0].mass_mg = mass;
+            }
+            l
+        };
+        let a = save(
+            "a",
+            &base,
+            vec![seeded(1.0, &[1, 2], 10.0), seeded(0.5, &[1, 2], 10.0)],
+        );
+        let mut later = base.clone();
+        later.scene.seed = 3;
+        let b = save("b", &later, vec![seeded(0.5, &[3], 10.0)]);
+        let c = save("c", &base, vec![seeded(0.5, &[1], 30.0)]);
+        let (_, s) = equilibrium_of_folders(&[a.clone(), b.clone(), c.clone()]).unwrap();
+        assert_eq!(s.levels.len(), 3);
+        assert_eq!(s.levels[1].seeds, vec![1, 2, 3]);
+        assert_eq!(s.equilibrium_t_s, Some(0.08));
+        let fine10 = s
+            .rows
+            .iter()
+            .find(|r| r.spacing_factor == 0.5 && r.mass_mg == 10.0)
+            .unwrap();
+        assert_eq!(fine10.theta_deg.n, 3);
+        // one folder alone reads back as it was judged
+        let (_, alone) = equilibrium_of_folders(std::slice::from_ref(&a)).unwrap();
+        let saved: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(a.join("equilibrium.json")).unwrap())
+                .unwrap();
+        assert_eq!(serde_json::to_value(&alone).unwrap(), saved);
+        let err = |dirs: &[std::path::PathBuf]| equilibrium_of_folders(dirs).unwrap_err();
+        let e = err(&[a.clone(), a.clone()]);
+        assert!(e.contains("has seed 1 in an earlier folder too"), "{e}");
+        let mixed = save(
+            "mixed",
+            &base,
+            vec![{
+                let mut l = seeded(0.5, &[4], 10.0);
+                l.masses_mg = vec![10.0, 30.0];
+                l
+            }],
+        );
+        let e = err(&[a.clone(), mixed]);
+        assert!(e.contains("shares some of its masses"), "{e}");
+        let mut other = base.clone();
+        other.fluid.c = 20.0;
+        let d = save("d", &other, vec![seeded(0.5, &[5], 20.0)]);
+        let e = err(&[a.clone(), d.clone()]);
+        assert!(
+            e.contains("another base configuration") && e.contains("/d"),
+            "{e}"
+        );
+        let e = err(&[a.clone(), root.join("none")]);
+        assert!(e.contains("cannot read") && e.contains("none"), "{e}");
+        std::fs::write(c.join("equilibrium.json"), "{").unwrap();
+        let e = err(&[a, c]);
+        assert!(e.contains("not an equilibrium study"), "{e}");
+        assert!(err(&[]).contains("no saved equilibrium study"));
+        std::fs::remove_dir_all(&root).ok();
     }
 
     /// A seed whose drop blew up leaves the mean to the others and makes the mean unstable.

@@ -1025,7 +1025,55 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
         .filter(|c| c["check"].as_str().unwrap().contains("converged"))
         .collect();
     assert_eq!(converged.len(), 3);
-    std::fs::remove_dir_all(&out).ok();
+    // a third seed run apart joins the study's finer level as `--seeds 3` would have run it
+    let (b, c, merged) = (
+        crate::cli::tmp("equilibrium-seed3"),
+        crate::cli::tmp("equilibrium-seeds3"),
+        crate::cli::tmp("equilibrium-merged"),
+    );
+    let answers = out.join("answers");
+    let shared = ["--spacings", "0.8", "--answers", answers.to_str().unwrap()];
+    let mut args = common.to_vec();
+    args.extend_from_slice(&shared);
+    args.extend_from_slice(&["--set", "scene.seed=3", "--out", b.to_str().unwrap()]);
+    let (code, _, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    let mut args = common.to_vec();
+    args.extend_from_slice(&shared);
+    args.extend_from_slice(&["--seeds", "3", "--out", c.to_str().unwrap()]);
+    let (code, _, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    // every seed's drops answered: seeds 1–2 by the first study, seed 3 by the second
+    let answered = "3 of 3 validate-equilibrium tasks answered before";
+    assert_eq!(err.matches(answered).count(), 3, "{err}");
+    let dirs = format!("{o},{}", b.display());
+    let m = merged.to_str().unwrap();
+    let (code, _, err) = crate::cli::dropcal(&["report", "--equilibrium", &dirs, "--out", m]);
+    assert_eq!(code, 0, "{err}");
+    let read = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("equilibrium.json")).unwrap()).unwrap()
+    };
+    let (jm, jc) = (read(&merged), read(&c));
+    assert_eq!(jm["levels"][1]["seeds"], serde_json::json!([1, 2, 3]));
+    assert_eq!(jm["levels"][1]["runs"], jc["levels"][0]["runs"]);
+    let rows_at = |j: &serde_json::Value, f: f64| -> Vec<serde_json::Value> {
+        let rows = j["rows"].as_array().unwrap().iter();
+        rows.filter(|r| r["spacing_factor"] == f).cloned().collect()
+    };
+    assert_eq!(rows_at(&jm, 0.8), rows_at(&jc, 0.8));
+    // two drops per ratio (one mass at two spacings) fit any line: no limit is judged
+    assert_eq!(jm["lattice_limits"], serde_json::json!([]));
+    // the same seeds twice are refused, and nothing is written
+    let twice = crate::cli::tmp("equilibrium-twice");
+    let dirs = format!("{o},{}", c.display());
+    let t = twice.to_str().unwrap();
+    let (code, _, err) = crate::cli::dropcal(&["report", "--equilibrium", &dirs, "--out", t]);
+    assert_ne!(code, 0);
+    assert!(err.contains("has seed 1 in an earlier folder too"), "{err}");
+    assert!(!twice.exists());
+    for d in [&out, &b, &c, &merged] {
+        std::fs::remove_dir_all(d).ok();
+    }
     let bad: &[(&[&str], &str)] = &[
         (
             &["--spacings", "1,0"],
