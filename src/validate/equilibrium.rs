@@ -224,16 +224,30 @@ pub fn angle_limit(x: &[f64], theta_deg: &[f64]) -> Option<AngleLimit> {
     })
 }
 
+/// The distinct values of `items` in the order they first appear.
+pub(crate) fn distinct<T: PartialEq>(items: impl IntoIterator<Item = T>) -> Vec<T> {
+    let mut out = Vec::new();
+    for x in items {
+        if !out.contains(&x) {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// The size-limit verdict: θ∞ within 5° of Young's.
+pub(crate) fn limit_verdict(limit_deg: f64, young_deg: f64) -> Verdict {
+    Verdict::judge(
+        limit_deg
+            .is_finite()
+            .then(|| (limit_deg - young_deg).abs() <= 5.0),
+    )
+}
+
 /// One [`SizeLimit`] per ratio of `eq` (in the order the ratios first appear) that has two or
 /// more drop sizes with a finite angle, pinned drops ([`Equilibrium::pinned`]) left out.
 pub fn size_limits(eq: &[Equilibrium]) -> Vec<SizeLimit> {
-    let mut ratios: Vec<f64> = Vec::new();
-    for e in eq {
-        if !ratios.contains(&e.ratio) {
-            ratios.push(e.ratio);
-        }
-    }
-    ratios
+    distinct(eq.iter().map(|e| e.ratio))
         .into_iter()
         .filter_map(|r| {
             let rows: Vec<&Equilibrium> = eq
@@ -283,11 +297,7 @@ pub fn size_limit_checks(limits: &[SizeLimit]) -> Vec<Check> {
                     l.max_residual_deg
                 ),
             );
-            c.verdict = Verdict::judge(
-                l.limit_deg
-                    .is_finite()
-                    .then(|| (l.limit_deg - l.predicted_deg).abs() <= 5.0),
-            );
+            c.verdict = limit_verdict(l.limit_deg, l.predicted_deg);
             c
         })
         .collect()

@@ -234,23 +234,12 @@ pub fn lattice_limits(levels: &[EquilibriumLevel]) -> Vec<LatticeLimit> {
             e.measured_deg.is_finite() && e.contact_radius_m.is_finite() && !e.pinned()
         })
         .collect();
-    let mut ratios: Vec<f64> = Vec::new();
-    for (_, _, e) in &drops {
-        if !ratios.contains(&e.ratio) {
-            ratios.push(e.ratio);
-        }
-    }
-    ratios
+    distinct(drops.iter().map(|d| d.2.ratio))
         .into_iter()
         .filter_map(|r| {
             let on: Vec<&(f64, f64, Equilibrium)> =
                 drops.iter().filter(|(_, _, e)| e.ratio == r).collect();
-            let spacings = on.iter().map(|d| d.0).fold(Vec::new(), |mut v, f| {
-                if !v.contains(&f) {
-                    v.push(f);
-                }
-                v
-            });
+            let spacings = distinct(on.iter().map(|d| d.0));
             if on.len() < 3 || spacings.len() < 2 {
                 return None;
             }
@@ -306,11 +295,7 @@ pub fn lattice_limit_checks(limits: &[LatticeLimit]) -> Vec<Check> {
                     l.metric_max_residual_deg
                 ),
             );
-            c.verdict = Verdict::judge(
-                l.limit_deg
-                    .is_finite()
-                    .then(|| (l.limit_deg - l.young_deg).abs() <= 5.0),
-            );
+            c.verdict = limit_verdict(l.limit_deg, l.young_deg);
             c
         })
         .collect()
@@ -355,13 +340,7 @@ pub fn convergence_rows(levels: &[EquilibriumLevel]) -> Vec<EquilibriumRow> {
 /// finest spacings within [`CONVERGED_DEG`], and the seed sd at both at most [`SEED_SD_DEG`]
 /// (with one seed the sd is not judged).
 pub fn convergence_checks(rows: &[EquilibriumRow]) -> Vec<Check> {
-    let mut drops: Vec<(f64, f64)> = Vec::new();
-    for r in rows {
-        if !drops.contains(&(r.mass_mg, r.ratio)) {
-            drops.push((r.mass_mg, r.ratio));
-        }
-    }
-    drops
+    distinct(rows.iter().map(|r| (r.mass_mg, r.ratio)))
         .into_iter()
         .filter_map(|(mass, ratio)| {
             let mut at: Vec<&EquilibriumRow> = rows
