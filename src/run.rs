@@ -71,6 +71,29 @@ pub struct Sample {
     pub angles: Readings,
 }
 
+impl Sample {
+    /// A sample at `t` of a `dim`-dimensional run with nothing moving, at step 1e-5 s, with
+    /// `angles`: what the tests of a series' readers build on.
+    #[cfg(test)]
+    pub(crate) fn quiet(t: f64, dim: usize, angles: Readings) -> Sample {
+        Sample {
+            t,
+            com: vec![0.0; dim],
+            vcom: vec![0.0; dim],
+            kinetic: 0.0,
+            kinetic_particle: 0.0,
+            max_compression: 0.0,
+            max_abs_rho_err: 0.0,
+            contact_low: 0.0,
+            contact_high: 0.0,
+            n_wet: 0,
+            wet_low: 0.0,
+            dt: 1e-5,
+            angles,
+        }
+    }
+}
+
 /// Mean angles over the samples from `t0` on, each with the standard uncertainty
 /// √(sd²/n + mean reading uncertainty²) (see [`measure::window_mean`]): what `run.early_stop`
 /// compares between two windows.
@@ -924,23 +947,13 @@ mod tests {
                 let t = k as f64 * 1e-3;
                 let (r, a) = angle(t);
                 let wobble = 2e-6 * (t * 700.0).sin() + 1e-6 * ((k * 7919 % 13) as f64 / 13.0);
+                let angles = Readings::new(
+                    Some(Reading::new(r + (k % 3) as f64 - 1.0, 1.0)),
+                    Some(Reading::new(a - (k % 3) as f64 + 1.0, 1.0)),
+                );
                 Sample {
-                    t,
                     com: vec![0.0, 0.0, -speed * (t - 0.05).max(0.0) + wobble],
-                    vcom: vec![0.0; 3],
-                    kinetic: 0.0,
-                    kinetic_particle: 0.0,
-                    max_compression: 0.0,
-                    max_abs_rho_err: 0.0,
-                    contact_low: 0.0,
-                    contact_high: 0.0,
-                    n_wet: 0,
-                    wet_low: 0.0,
-                    dt: 1e-5,
-                    angles: Readings::new(
-                        Some(Reading::new(r + (k % 3) as f64 - 1.0, 1.0)),
-                        Some(Reading::new(a - (k % 3) as f64 + 1.0, 1.0)),
-                    ),
+                    ..Sample::quiet(t, 3, angles)
                 }
             })
             .collect()

@@ -525,19 +525,9 @@ mod tests {
         ke.iter()
             .enumerate()
             .map(|(k, &e)| Sample {
-                t: k as f64,
-                com: vec![0.0; 2],
-                vcom: vec![0.0; 2],
                 kinetic: e,
-                kinetic_particle: 0.0,
-                max_compression: 0.0,
-                max_abs_rho_err: 0.0,
-                contact_low: 0.0,
-                contact_high: 0.0,
-                n_wet: 0,
-                wet_low: 0.0,
                 dt: 1.0,
-                angles: Default::default(),
+                ..Sample::quiet(k as f64, 2, Default::default())
             })
             .collect()
     }

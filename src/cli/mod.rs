@@ -324,12 +324,16 @@ fn report(a: &ReportArgs) -> Result<PathBuf, String> {
         )?;
         return Ok(out.join("history.png"));
     }
+    // a comma-separated folder list and `--out` or its default
+    let folders = |dirs: &str, default: &str| -> (Vec<PathBuf>, PathBuf) {
+        let dirs = dirs.split(',').map(|d| PathBuf::from(d.trim())).collect();
+        (
+            dirs,
+            a.out.clone().unwrap_or_else(|| PathBuf::from(default)),
+        )
+    };
     if let Some(dirs) = &a.laplace_seeds {
-        let dirs: Vec<PathBuf> = dirs.split(',').map(|d| PathBuf::from(d.trim())).collect();
-        let out = a
-            .out
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("reports/runs/laplace-seeds"));
+        let (dirs, out) = folders(dirs, "reports/runs/laplace-seeds");
         let masses = match &a.laplace_masses {
             Some(m) => Some(parse_masses(m, "--laplace-masses")?),
             None => None,
@@ -337,11 +341,7 @@ fn report(a: &ReportArgs) -> Result<PathBuf, String> {
         return dropcal::validate::write_laplace_seeds(&out, &dirs, masses.as_deref());
     }
     if let Some(dirs) = &a.equilibrium {
-        let dirs: Vec<PathBuf> = dirs.split(',').map(|d| PathBuf::from(d.trim())).collect();
-        let out = a
-            .out
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("reports/runs/equilibrium-merged"));
+        let (dirs, out) = folders(dirs, "reports/runs/equilibrium-merged");
         return dropcal::validate::write_equilibrium_of_folders(&out, &dirs);
     }
     let from = a

@@ -65,6 +65,10 @@ pub struct ValidateArgs {
     /// with --equilibrium: the drops' masses (mg, comma-separated) instead of 10, 20, 30
     #[arg(long, value_name = "MASSES", requires = "equilibrium")]
     equilibrium_masses: Option<String>,
+    /// with --equilibrium: the effective strength ratios (s_fw M_fw)/(s_ff M_ff)
+    /// (comma-separated, each at most 1; Young's cos θ = 2·ratio − 1) instead of 0.3, 0.5, 0.7
+    #[arg(long, value_name = "RATIOS", requires = "equilibrium")]
+    equilibrium_ratios: Option<String>,
     /// with --equilibrium: how long each drop runs (s) [default: the plan's 0.08]; its angle is
     /// the mean over the last quarter
     #[arg(long, value_name = "S", requires = "equilibrium")]
@@ -220,6 +224,18 @@ fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadP
             Err(e) => return input_error(e),
         }
     }
+    if let Some(r) = &a.equilibrium_ratios {
+        match super::parse_positive_list(r, "--equilibrium-ratios", "strength ratios", "") {
+            Ok(r) if r.iter().all(|&x| x <= 1.0) => plan.equilibrium_ratios = r,
+            Ok(r) => {
+                return input_error(format!(
+                    "--equilibrium-ratios: a ratio above 1 ({}) has no Young's angle (cos θ = 2·ratio − 1 > 1)",
+                    r.iter().find(|&&x| x > 1.0).expect("one above 1")
+                ));
+            }
+            Err(e) => return input_error(e),
+        }
+    }
     if let Some(t) = a.equilibrium_t {
         if !(t.is_finite() && t > 0.0 && t <= 10.0) {
             return input_error(format!(
@@ -245,8 +261,8 @@ fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadP
     };
     let started = std::time::Instant::now();
     eprintln!(
-        "the {dim}D equilibrium drops of {:?} mg at spacings {spacings:?} × Δx, {} seed(s) …",
-        plan.equilibrium_masses, a.seeds
+        "the {dim}D equilibrium drops of {:?} mg at ratios {:?}, spacings {spacings:?} × Δx, {} seed(s) …",
+        plan.equilibrium_masses, plan.equilibrium_ratios, a.seeds
     );
     let s = match pool.install(|| {
         validate::equilibrium_convergence(cfg, &plan, &spacings, a.seeds as usize, Some(&answers))
@@ -254,18 +270,10 @@ fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadP
         Ok(s) => s,
         Err(e) => return input_error(e),
     };
-    let md = validate::equilibrium_convergence_markdown(&s);
-    let (json, csv, toml) = (
-        serde_json::to_string_pretty(&s).expect("serialises"),
-        validate::csv(&s.checks),
-        cfg.to_toml(),
-    );
-    let files: [(&str, &[u8]); 4] = [
-        ("equilibrium.md", md.as_bytes()),
-        ("equilibrium.csv", &csv),
-        ("equilibrium.json", json.as_bytes()),
-        ("config.toml", toml.as_bytes()),
-    ];
+    let files = validate::equilibrium_files(&s, cfg);
+    let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (*n, b.as_slice())).collect();
+    // the table printed is the one written
+    let md = String::from_utf8_lossy(files[0].1);
     finish(&out, &files, &md, started)
 }
 

@@ -34,6 +34,11 @@ pub struct Equilibrium {
     /// starts' when bracketed; [`crate::measure::first_layer::first_layer_dx`])
     #[serde(default)]
     pub first_layer_dx: Option<f64>,
+    /// θ(t) of each start (from above, then from below; one for a block start), empty for a
+    /// seed mean and in records older than this field: how far each start had still to go
+    /// ([`relaxation`], [`drift`])
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub traces: Vec<AngleTrace>,
 }
 
 impl Equilibrium {
@@ -168,6 +173,11 @@ pub fn equilibrium_sizes(
                     (Some(x), Some(y)) => Some(0.5 * (x + y)),
                     (x, y) => x.or(y),
                 },
+                traces: [&above.traces, &below.traces]
+                    .into_iter()
+                    .flatten()
+                    .cloned()
+                    .collect(),
             }
         })
         .collect()
@@ -318,6 +328,7 @@ pub(crate) fn bracketed(ratio: f64, above: f64, below: f64) -> Equilibrium {
         from_above_deg: Some(above),
         from_below_deg: Some(below),
         first_layer_dx: None,
+        traces: Vec::new(),
     }
 }
 
@@ -355,9 +366,9 @@ impl crate::farm::Work for EquilibriumTask {
     fn run(&self) -> Equilibrium {
         let (c, r) = (&self.cfg, self.ratio);
         let predicted = young_angle_deg(c);
-        let res = run::simulate_any(c, false).map(|x| x.summary);
+        let res = run::simulate_any(c, false).map(|x| (x.summary, x.samples));
         match res {
-            Ok(s) if s.stable => {
+            Ok((s, samples)) if s.stable => {
                 let m = match s.angles.both() {
                     Some((a, b)) => ((a.deg + b.deg) / 2.0, (a.deg - b.deg).abs() / 2.0),
                     None => (f64::NAN, f64::NAN),
@@ -373,6 +384,7 @@ impl crate::farm::Work for EquilibriumTask {
                     from_above_deg: None,
                     from_below_deg: None,
                     first_layer_dx: s.first_layer_dx,
+                    traces: vec![AngleTrace::of_samples(&samples)],
                 }
             }
             _ => Equilibrium {
@@ -386,6 +398,7 @@ impl crate::farm::Work for EquilibriumTask {
                 from_above_deg: None,
                 from_below_deg: None,
                 first_layer_dx: None,
+                traces: Vec::new(),
             },
         }
     }
@@ -530,6 +543,7 @@ mod tests {
                     from_above_deg: None,
                     from_below_deg: None,
                     first_layer_dx: None,
+                    traces: Vec::new(),
                 }
             })
             .collect();

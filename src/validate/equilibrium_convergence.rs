@@ -45,6 +45,73 @@ pub struct EquilibriumRow {
     /// the contact radius over the support h
     pub contact_radius_h: SeedSpread,
     pub first_layer_dx: SeedSpread,
+    /// each start's rest angle, θ(t) over the run's second half fitted as a relaxation
+    /// ([`relaxation`]; NaN where the points lie on a line), and θ_rest, arccos of their
+    /// cosines' mean: where the drop was going, against θ where it was
+    pub advancing_rest_deg: SeedSpread,
+    pub receding_rest_deg: SeedSpread,
+    pub rest_deg: SeedSpread,
+    /// each start's drift over the last quarter, the window θ is the mean of ([`drift`])
+    pub advancing_drift_deg: SeedSpread,
+    pub receding_drift_deg: SeedSpread,
+    /// the seed-mean drift's standard error from each run's line fit, √(Σ se²)/n (the
+    /// readings taken as independent); NaN without a drift
+    pub advancing_drift_se_deg: f64,
+    pub receding_drift_se_deg: f64,
+    /// each start's first half's relaxation at its last quarter minus what the last quarter
+    /// read ([`forecast_error`]): how far a rest angle from a run of half the length is off
+    pub advancing_forecast_deg: SeedSpread,
+    pub receding_forecast_deg: SeedSpread,
+}
+
+/// What one start's θ(t) says ([`start_fits`]); NaN where a fit gives nothing.
+struct StartFit {
+    /// the [`relaxation`] over the second half
+    rest_deg: f64,
+    /// the [`drift`] over the last quarter and its standard error
+    drift_deg: f64,
+    drift_se_deg: f64,
+    /// the [`forecast_error`]
+    forecast_deg: f64,
+}
+
+/// Each start's [`StartFit`] of a bracketed drop (from above, then from below); all NaN for
+/// a drop without two traces.
+fn start_fits(e: &Equilibrium) -> [StartFit; 2] {
+    let fit = |k: usize| match e.traces.as_slice() {
+        [_, _] => {
+            let tr = &e.traces[k];
+            let (drift_deg, drift_se_deg) =
+                drift(tr, 0.75 * tr.end()).unwrap_or((f64::NAN, f64::NAN));
+            StartFit {
+                rest_deg: relaxation(tr, 0.5 * tr.end()).map_or(f64::NAN, |r| r.rest_deg),
+                drift_deg,
+                drift_se_deg,
+                forecast_deg: forecast_error(tr).unwrap_or(f64::NAN),
+            }
+        }
+        _ => StartFit {
+            rest_deg: f64::NAN,
+            drift_deg: f64::NAN,
+            drift_se_deg: f64::NAN,
+            forecast_deg: f64::NAN,
+        },
+    };
+    [fit(0), fit(1)]
+}
+
+/// The standard error of the seeds' mean drift of start `k`: √(Σ se²)/n over the seeds
+/// with one.
+fn mean_drift_se(fits: &[[StartFit; 2]], k: usize) -> f64 {
+    let se: Vec<f64> = fits
+        .iter()
+        .map(|f| f[k].drift_se_deg)
+        .filter(|x| x.is_finite())
+        .collect();
+    if se.is_empty() {
+        return f64::NAN;
+    }
+    se.iter().map(|x| x * x).sum::<f64>().sqrt() / se.len() as f64
 }
 
 /// One ratio's drops of every spacing and mass (seed means, pinned ones left out) on one
@@ -152,6 +219,7 @@ fn seed_mean(drops: &[&Equilibrium]) -> Equilibrium {
         from_above_deg: opt(&|e| e.from_above_deg),
         from_below_deg: opt(&|e| e.from_below_deg),
         first_layer_dx: opt(&|e| e.first_layer_dx),
+        traces: Vec::new(),
     }
 }
 
@@ -320,6 +388,11 @@ pub fn convergence_rows(levels: &[EquilibriumLevel]) -> Vec<EquilibriumRow> {
             let s = |route: &str, f: &dyn Fn(&Equilibrium) -> f64| {
                 seed_spread(route, drops.iter().map(|e| f(e)).collect())
             };
+            // each seed's starts fitted once
+            let fits: Vec<[StartFit; 2]> = drops.iter().map(|e| start_fits(e)).collect();
+            let f = |route: &str, g: &dyn Fn(&[StartFit; 2]) -> f64| {
+                seed_spread(route, fits.iter().map(g).collect())
+            };
             rows.push(EquilibriumRow {
                 spacing_factor: l.spacing_factor,
                 mass_mg: drops[0].mass_mg,
@@ -330,6 +403,17 @@ pub fn convergence_rows(levels: &[EquilibriumLevel]) -> Vec<EquilibriumRow> {
                 receding_deg: s("θ_R", &|e| e.from_below_deg.unwrap_or(f64::NAN)),
                 contact_radius_h: s("a/h", &|e| e.contact_radius_m / l.h_m),
                 first_layer_dx: s("first layer", &|e| e.first_layer_dx.unwrap_or(f64::NAN)),
+                advancing_rest_deg: f("θ_A at rest", &|f| f[0].rest_deg),
+                receding_rest_deg: f("θ_R at rest", &|f| f[1].rest_deg),
+                rest_deg: f("θ at rest", &|f| {
+                    mean_cosine_angle_deg(f[0].rest_deg, f[1].rest_deg)
+                }),
+                advancing_drift_deg: f("θ_A drift", &|f| f[0].drift_deg),
+                receding_drift_deg: f("θ_R drift", &|f| f[1].drift_deg),
+                advancing_drift_se_deg: mean_drift_se(&fits, 0),
+                receding_drift_se_deg: mean_drift_se(&fits, 1),
+                advancing_forecast_deg: f("θ_A forecast", &|f| f[0].forecast_deg),
+                receding_forecast_deg: f("θ_R forecast", &|f| f[1].forecast_deg),
             });
         }
     }
@@ -399,6 +483,23 @@ fn mean_sd(x: &SeedSpread, unit: &str) -> String {
     }
 }
 
+/// A seed-mean drift with its sign and its standard error `se`.
+fn with_se(x: &SeedSpread, se: f64) -> String {
+    match x.n {
+        0 => "–".to_string(),
+        _ => format!("{:+.1} ± {se:.1}", x.mean),
+    }
+}
+
+/// A seed-mean figure with its sign ([`mean_sd`] otherwise).
+fn signed(x: &SeedSpread) -> String {
+    match x.n {
+        0 => "–".to_string(),
+        1 => format!("{:+.1}", x.mean),
+        _ => format!("{:+.1} ± {:.1}", x.mean, x.sd),
+    }
+}
+
 /// The study as Markdown: the checks, then every drop's row.
 pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
     let mut out = format!(
@@ -406,10 +507,10 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
         s.dim,
         s.equilibrium_t_s.map_or(String::new(), |t| format!(
             " Each drop ran {t} s, its angle the mean over the last quarter."
-        )),
+        )) + " Each start's drift is its θ(t)'s least-squares slope over the last quarter times that window's span, ± its standard error from the line's scatter (the readings taken as independent); its angle at rest is θ(t) over the second half fitted as θ_rest + A·e^(−t/τ), or its mean where the points lie on a flat line (drift within two standard errors of zero; – where they lie on a sloped one or the record has no θ(t)); its forecast error is the same fit of the run's first half (T/4 to T/2) at the last quarter's samples minus what they read: how far a rest angle from a run of half the length is off.",
         markdown(&s.checks)
     );
-    out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) | θ_A / θ_R drift, last quarter (°) | θ_A / θ_R at rest (°) | θ at rest (°) | θ_A / θ_R forecast error (°) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     let pm = |x: &SeedSpread| mean_sd(x, "");
     for r in &s.rows {
         let l = s
@@ -418,7 +519,7 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
             .find(|l| l.spacing_factor == r.spacing_factor && l.masses_mg.contains(&r.mass_mg))
             .expect("a row's level");
         out += &format!(
-            "| {} | {:.4} | {:.4} | {:.2} | {:.3e} | {} | {} | {} | {:.1} | {}/{} | {} | {:+.1} | {} | {} | {:.2} | {:.3} |\n",
+            "| {} | {:.4} | {:.4} | {:.2} | {:.3e} | {} | {} | {} | {:.1} | {}/{} | {} | {:+.1} | {} | {} | {:.2} | {:.3} | {} / {} | {} / {} | {} | {} / {} |\n",
             crate::output::short(r.spacing_factor),
             l.dx_m * 1e3,
             l.h_m * 1e3,
@@ -440,6 +541,13 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
             pm(&r.receding_deg),
             r.contact_radius_h.mean,
             r.first_layer_dx.mean,
+            with_se(&r.advancing_drift_deg, r.advancing_drift_se_deg),
+            with_se(&r.receding_drift_deg, r.receding_drift_se_deg),
+            pm(&r.advancing_rest_deg),
+            pm(&r.receding_rest_deg),
+            pm(&r.rest_deg),
+            signed(&r.advancing_forecast_deg),
+            signed(&r.receding_forecast_deg),
         );
     }
     out
@@ -566,17 +674,61 @@ pub fn write_equilibrium_of_folders(
     dirs: &[std::path::PathBuf],
 ) -> Result<std::path::PathBuf, String> {
     let (cfg, s) = equilibrium_of_folders(dirs)?;
-    let md = equilibrium_convergence_markdown(&s);
-    let json = serde_json::to_string_pretty(&s).expect("serialises");
-    let (csv, toml) = (csv(&s.checks), cfg.to_toml());
-    let files: [(&str, &[u8]); 4] = [
-        ("equilibrium.md", md.as_bytes()),
-        ("equilibrium.csv", &csv),
-        ("equilibrium.json", json.as_bytes()),
-        ("config.toml", toml.as_bytes()),
-    ];
+    let files = equilibrium_files(&s, &cfg);
+    let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (*n, b.as_slice())).collect();
     crate::output::write_files(out, &files)?;
     Ok(out.join("equilibrium.md"))
+}
+
+/// The files of a study's folder, by name, the table (equilibrium.md) first: the checks
+/// (equilibrium.csv), the record (equilibrium.json), every start's θ(t)
+/// (equilibrium_traces.csv, [`traces_csv`]) and the base's config.toml.
+pub fn equilibrium_files(
+    s: &EquilibriumConvergence,
+    base: &Config,
+) -> Vec<(&'static str, Vec<u8>)> {
+    vec![
+        (
+            "equilibrium.md",
+            equilibrium_convergence_markdown(s).into_bytes(),
+        ),
+        ("equilibrium.csv", csv(&s.checks)),
+        (
+            "equilibrium.json",
+            serde_json::to_string_pretty(s)
+                .expect("serialises")
+                .into_bytes(),
+        ),
+        ("equilibrium_traces.csv", traces_csv(s).into_bytes()),
+        ("config.toml", base.to_toml().into_bytes()),
+    ]
+}
+
+/// Every run's θ(t) as CSV: spacing factor, seed, mass, ratio, start (`above`, `below`, or
+/// `block` for a block start), time and angle, one row per sample; only the header for
+/// records without traces.
+pub fn traces_csv(s: &EquilibriumConvergence) -> String {
+    let mut out = String::from("spacing_factor,seed,mass_mg,ratio,start,t_s,theta_deg\n");
+    for l in &s.levels {
+        for (seed, runs) in l.seeds.iter().zip(&l.runs) {
+            for e in runs {
+                let starts: &[&str] = if e.traces.len() == 2 {
+                    &["above", "below"]
+                } else {
+                    &["block"]
+                };
+                for (tr, start) in e.traces.iter().zip(starts) {
+                    for (t, th) in tr.t_s.iter().zip(&tr.theta_deg) {
+                        out += &format!(
+                            "{},{seed},{},{},{start},{t},{th}\n",
+                            l.spacing_factor, e.mass_mg, e.ratio
+                        );
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -603,6 +755,59 @@ mod tests {
             seeds: (1..=seeds.len() as u64).collect(),
             runs: seeds.iter().map(|&(a, b)| vec![drop(0.5, a, b)]).collect(),
         }
+    }
+
+    /// A row reads each start's θ(t): a relaxation gives its rest angle and foretells its
+    /// last quarter, a creeping start its drift and no rest angle; the traces' CSV holds every
+    /// sample once, and a drop without traces reads none of it.
+    #[test]
+    fn the_rows_say_how_far_each_start_had_still_to_go() {
+        let trace = |f: &dyn Fn(f64) -> f64| {
+            let t_s: Vec<f64> = (0..=160).map(|i| i as f64 * 1e-3).collect();
+            let theta_deg = t_s.iter().map(|&t| f(t)).collect();
+            AngleTrace { t_s, theta_deg }
+        };
+        let relaxing = trace(&|t| 77.0 + 20.0 * (-t / 0.02).exp());
+        let creeping = trace(&|t| 60.0 + 50.0 * t);
+        let mut e = drop(0.7, 77.0, 68.0);
+        e.traces = vec![relaxing, creeping];
+        let mut l = level(0.5, &[(77.0, 68.0), (77.0, 68.0)]);
+        l.runs = vec![vec![e.clone()], vec![e.clone()]];
+        let r = &convergence_rows(std::slice::from_ref(&l))[0];
+        assert_eq!(r.advancing_rest_deg.n, 2);
+        assert!((r.advancing_rest_deg.mean - 77.0).abs() < 1e-6, "{r:?}");
+        assert!(r.advancing_forecast_deg.mean.abs() < 1e-6, "{r:?}");
+        // the line through the last quarter of 20·e^(−t/0.02): about −20·(e^−6 − e^−8)
+        let tail = -20.0 * ((-6f64).exp() - (-8f64).exp());
+        assert!(
+            (r.advancing_drift_deg.mean / tail - 1.0).abs() < 0.2,
+            "{r:?}"
+        );
+        // the line: 50 °/s over the last 0.04 s, no rest angle, a first half that cannot
+        // curve towards one
+        assert_eq!(r.receding_rest_deg.n, 0);
+        assert_eq!(r.rest_deg.n, 0);
+        assert!((r.receding_drift_deg.mean - 2.0).abs() < 1e-9, "{r:?}");
+        assert!(r.receding_drift_se_deg < 1e-9);
+        assert_eq!(r.receding_forecast_deg.n, 0);
+        // two seeds' drifts of one line: the mean's se is each one's over √2
+        let one = drift(&e.traces[0], 0.12).unwrap().1;
+        assert!((r.advancing_drift_se_deg - one / 2f64.sqrt()).abs() < 1e-12);
+        let s = EquilibriumConvergence::judged(3, Some(0.16), vec![l.clone()]);
+        let csv = traces_csv(&s);
+        assert_eq!(csv.lines().count(), 1 + 2 * 2 * 161);
+        assert!(csv.contains("\n0.5,2,10,0.7,below,0.16"), "{csv}");
+        let md = equilibrium_convergence_markdown(&s);
+        assert!(
+            md.contains("| -0.0 ± 0.0 / +2.0 ± 0.0 | 77.0 ± 0.0 / – | – |"),
+            "{md}"
+        );
+        // records without traces: a header only, and every new column empty
+        l.runs = vec![vec![drop(0.7, 77.0, 68.0)]];
+        l.seeds = vec![1];
+        let s = EquilibriumConvergence::judged(3, Some(0.16), vec![l]);
+        assert_eq!(traces_csv(&s).lines().count(), 1);
+        assert!(equilibrium_convergence_markdown(&s).contains("| – / – | – / – | – | – / – |"));
     }
 
     /// The rows are the seeds' means and sample sds; the convergence row compares the two

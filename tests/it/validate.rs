@@ -985,9 +985,31 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
         "equilibrium.md",
         "equilibrium.csv",
         "equilibrium.json",
+        "equilibrium_traces.csv",
         "config.toml",
     ] {
         assert!(std::fs::metadata(out.join(f)).unwrap().len() > 0, "{f}");
+    }
+    // every run's θ(t): one row per sample that read both angles, each run's drop named
+    let traces = std::fs::read_to_string(out.join("equilibrium_traces.csv")).unwrap();
+    let mut lines = traces.lines();
+    assert_eq!(
+        lines.next(),
+        Some("spacing_factor,seed,mass_mg,ratio,start,t_s,theta_deg")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for (f, seed, ratio) in [("1", "1", "0.3"), ("0.8", "2", "0.7")] {
+        let at: Vec<&Vec<&str>> = rows
+            .iter()
+            .filter(|r| r[0] == f && r[1] == seed && r[3] == ratio)
+            .collect();
+        assert!(at.len() >= 2, "{f} {seed} {ratio}: {traces}");
+        assert!(
+            at.iter()
+                .all(|r| r[2] == "10" && r[6].parse::<f64>().unwrap() > 0.0)
+        );
+        let t: Vec<f64> = at.iter().map(|r| r[5].parse().unwrap()).collect();
+        assert!(t.windows(2).all(|w| w[1] > w[0]), "{t:?}");
     }
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("equilibrium.json")).unwrap())
@@ -1071,7 +1093,35 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
     assert_ne!(code, 0);
     assert!(err.contains("has seed 1 in an earlier folder too"), "{err}");
     assert!(!twice.exists());
-    for d in [&out, &b, &c, &merged] {
+    // one ratio alone: its runs are the study's own, read from the shared answers
+    let one = crate::cli::tmp("equilibrium-one-ratio");
+    let mut args = common.to_vec();
+    args.extend_from_slice(&shared);
+    args.extend_from_slice(&[
+        "--equilibrium-ratios",
+        "0.7",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    let (code, _, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("1 of 1 validate-equilibrium tasks answered before"),
+        "{err}"
+    );
+    let j1 = read(&one);
+    assert_eq!(j1["levels"][0]["runs"][0].as_array().unwrap().len(), 1);
+    assert_eq!(j1["levels"][0]["runs"][0][0], jc["levels"][0]["runs"][0][2]);
+    // ... and its level joins no level of other ratios
+    let dirs = format!("{},{}", b.display(), one.display());
+    let (code, _, err) = crate::cli::dropcal(&["report", "--equilibrium", &dirs, "--out", t]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("has other ratios than an earlier folder's"),
+        "{err}"
+    );
+    assert!(!twice.exists());
+    for d in [&out, &b, &c, &merged, &one] {
         std::fs::remove_dir_all(d).ok();
     }
     let bad: &[(&[&str], &str)] = &[
@@ -1084,6 +1134,14 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
             "spacing factor 5: Δx is scaled by a factor in (0, 4]",
         ),
         (&["--equilibrium-masses", "10,x"], "`x` is not a number"),
+        (
+            &["--equilibrium-ratios", "0.5,1.5"],
+            "--equilibrium-ratios: a ratio above 1 (1.5)",
+        ),
+        (
+            &["--equilibrium-ratios", "0"],
+            "--equilibrium-ratios: strength ratios must be positive",
+        ),
         (&["--equilibrium-t", "0"], "--equilibrium-t 0"),
         (&["--laplace"], "--laplace"),
     ];
