@@ -15,11 +15,11 @@ pub fn short(x: f64) -> String {
 
 /// Write each `(name, bytes)` of `files` into the folder `out` (created if missing), each
 /// atomically ([`write_atomic`]); an error names the folder.
-pub fn write_files(out: &Path, files: &[(&str, &[u8])]) -> Result<(), String> {
+pub fn write_files<B: AsRef<[u8]>>(out: &Path, files: &[(&str, B)]) -> Result<(), String> {
     let io = |e: std::io::Error| format!("{}: {e}", out.display());
     std::fs::create_dir_all(out).map_err(io)?;
     for (name, bytes) in files {
-        write_atomic(&out.join(name), bytes).map_err(io)?;
+        write_atomic(&out.join(name), bytes.as_ref()).map_err(io)?;
     }
     Ok(())
 }

@@ -196,7 +196,12 @@ fn answers_of(a: &ValidateArgs, out: &Path) -> Result<Answers, String> {
 }
 
 /// Write `files` into the folder `out` (each atomically), print the table `md` and the time.
-fn finish(out: &Path, files: &[(&str, &[u8])], md: &str, started: std::time::Instant) -> ExitCode {
+fn finish<B: AsRef<[u8]>>(
+    out: &Path,
+    files: &[(&str, B)],
+    md: &str,
+    started: std::time::Instant,
+) -> ExitCode {
     if let Err(e) = write_files(out, files) {
         return input_error(e);
     }
@@ -271,9 +276,8 @@ fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadP
         Err(e) => return input_error(e),
     };
     let files = validate::equilibrium_files(&s, cfg);
-    let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (*n, b.as_slice())).collect();
     // the table printed is the one written
-    let md = String::from_utf8_lossy(files[0].1);
+    let md = String::from_utf8_lossy(&files[0].1);
     finish(&out, &files, &md, started)
 }
 

@@ -674,9 +674,7 @@ pub fn write_equilibrium_of_folders(
     dirs: &[std::path::PathBuf],
 ) -> Result<std::path::PathBuf, String> {
     let (cfg, s) = equilibrium_of_folders(dirs)?;
-    let files = equilibrium_files(&s, &cfg);
-    let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-    crate::output::write_files(out, &files)?;
+    crate::output::write_files(out, &equilibrium_files(&s, &cfg))?;
     Ok(out.join("equilibrium.md"))
 }
 
