@@ -11,24 +11,36 @@
 
 pub use crate::results::status::{Status, StatusResult};
 
-/// A least-squares slope and its 95 % confidence half-width.
+/// A least-squares slope and its 95 % confidence half-width: [`slope_se`] × Student's t with
+/// n − 2 degrees of freedom. `None` with fewer than three points.
 pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
-    let n = t.len();
-    if n < 3 {
+    let (_, slope, se) = slope_se(t, y)?;
+    let tq = crate::stats::t_975(t.len() as f64 - 2.0)?;
+    Some((slope, tq * se))
+}
+
+/// The least-squares line y = a + b x with its slope's standard error from the scatter about
+/// the line, √(rss / (n − 2) / Σ(x − x̄)²); (a, b, se). `None` with fewer than three points.
+pub fn slope_se(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    if x.len() < 3 {
         return None;
     }
-    let nf = n as f64;
-    let (intercept, slope, _) = fit_line(t, y)?;
-    let tm = t.iter().sum::<f64>() / nf;
-    let stt: f64 = t.iter().map(|x| (x - tm).powi(2)).sum();
-    let rss: f64 = t
+    let (a, b, rss) = fit_line_rss(x, y)?;
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
+    Some((a, b, (rss / (n - 2.0) / sxx).sqrt()))
+}
+
+/// The least-squares line y = a + b x with its residual sum of squares; (a, b, rss).
+pub fn fit_line_rss(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    let (a, b, _) = fit_line(x, y)?;
+    let rss = x
         .iter()
         .zip(y)
-        .map(|(a, b)| (b - intercept - slope * a).powi(2))
+        .map(|(xi, yi)| (yi - a - b * xi).powi(2))
         .sum();
-    let se = (rss / (nf - 2.0) / stt).sqrt();
-    let tq = crate::stats::t_975(nf - 2.0)?;
-    Some((slope, tq * se))
+    Some((a, b, rss))
 }
 
 /// Least-squares line y = a + b x; (a, b, r²).
@@ -138,6 +150,12 @@ mod tests {
         let (s, h) = slope_ci95(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5]).unwrap();
         // Σ(t−1.5)(y−4.125) / Σ(t−1.5)² = 10.75/5 = 2.15
         assert!((s - 2.15).abs() < 1e-12);
-        assert!(h > 0.0);
+        // residuals 0.1, −0.05, −0.2, 0.15 about y = 0.9 + 2.15 t: rss 0.075, se √(0.075/2/5)
+        let (a, b, se) = slope_se(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5]).unwrap();
+        assert!((a - 0.9).abs() < 1e-12 && (b - 2.15).abs() < 1e-12);
+        assert!((se - 0.0075f64.sqrt()).abs() < 1e-12, "{se}");
+        // Student's t at 2 degrees of freedom, 4.302653
+        assert!((h - 4.302653 * se).abs() < 1e-5, "{h}");
+        assert!(slope_se(&[0.0, 1.0], &[1.0, 3.0]).is_none());
     }
 }

@@ -75,29 +75,32 @@ struct StartFit {
     forecast_deg: f64,
 }
 
+impl StartFit {
+    /// The fits of a drop without a trace for each start.
+    const NONE: StartFit = StartFit {
+        rest_deg: f64::NAN,
+        drift_deg: f64::NAN,
+        drift_se_deg: f64::NAN,
+        forecast_deg: f64::NAN,
+    };
+}
+
 /// Each start's [`StartFit`] of a bracketed drop (from above, then from below); all NaN for
 /// a drop without two traces.
 fn start_fits(e: &Equilibrium) -> [StartFit; 2] {
-    let fit = |k: usize| match e.traces.as_slice() {
-        [_, _] => {
-            let tr = &e.traces[k];
-            let (drift_deg, drift_se_deg) =
-                drift(tr, 0.75 * tr.end()).unwrap_or((f64::NAN, f64::NAN));
-            StartFit {
-                rest_deg: relaxation(tr, 0.5 * tr.end()).map_or(f64::NAN, |r| r.rest_deg),
-                drift_deg,
-                drift_se_deg,
-                forecast_deg: forecast_error(tr).unwrap_or(f64::NAN),
-            }
+    let fit = |tr: &AngleTrace| {
+        let (drift_deg, drift_se_deg) = drift(tr, 0.75 * tr.end()).unwrap_or((f64::NAN, f64::NAN));
+        StartFit {
+            rest_deg: relaxation(tr, 0.5 * tr.end()).map_or(f64::NAN, |r| r.rest_deg),
+            drift_deg,
+            drift_se_deg,
+            forecast_deg: forecast_error(tr).unwrap_or(f64::NAN),
         }
-        _ => StartFit {
-            rest_deg: f64::NAN,
-            drift_deg: f64::NAN,
-            drift_se_deg: f64::NAN,
-            forecast_deg: f64::NAN,
-        },
     };
-    [fit(0), fit(1)]
+    match e.traces.as_slice() {
+        [above, below] => [fit(above), fit(below)],
+        _ => [StartFit::NONE; 2],
+    }
 }
 
 /// The standard error of the seeds' mean drift of start `k`: √(Σ se²)/n over the seeds

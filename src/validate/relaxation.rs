@@ -6,6 +6,7 @@
 //! beyond the last reading; one that has stopped as neither.
 
 use super::*;
+use crate::measure::status::{fit_line_rss, slope_se};
 
 /// θ(t) of one run: the mean of its two contact angles at each sample that read both.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -80,17 +81,6 @@ impl Relaxation {
 /// the top means the points lie on a line, whose end no exponential within reach tells.
 pub const TAU_RANGE: f64 = 30.0;
 
-/// The least-squares θ = a + b·x with its residual sum of squares.
-fn linear_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
-    let (a, slope, _) = fit_line(x, y)?;
-    let ss = x
-        .iter()
-        .zip(y)
-        .map(|(xi, yi)| (yi - a - slope * xi).powi(2))
-        .sum();
-    Some((a, slope, ss))
-}
-
 /// [`Relaxation`] of the trace's points from `t0` on: for each τ the amplitude and θ_rest by
 /// linear least squares, τ by the smallest residual (a log grid over [`TAU_RANGE`], then a
 /// golden-section search between the best point's neighbours). When the best τ is the grid's
@@ -109,7 +99,7 @@ pub fn relaxation(trace: &AngleTrace, t0: f64) -> Option<Relaxation> {
     let fit_at = |ln_tau: f64| {
         let tau = ln_tau.exp();
         let x: Vec<f64> = t.iter().map(|ti| (-(ti - start) / tau).exp()).collect();
-        linear_fit(&x, &y).map_or(f64::INFINITY, |f| f.2)
+        fit_line_rss(&x, &y).map_or(f64::INFINITY, |f| f.2)
     };
     let (lo, hi) = ((span / TAU_RANGE).ln(), (span * TAU_RANGE).ln());
     const GRID: usize = 61;
@@ -142,7 +132,7 @@ pub fn relaxation(trace: &AngleTrace, t0: f64) -> Option<Relaxation> {
     }
     let tau = (0.5 * (a + b)).exp();
     let x: Vec<f64> = t.iter().map(|ti| (-(ti - start) / tau).exp()).collect();
-    let (rest, amp, ss) = linear_fit(&x, &y)?;
+    let (rest, amp, ss) = fit_line_rss(&x, &y)?;
     Some(Relaxation {
         rest_deg: rest,
         tau_s: tau,
@@ -200,14 +190,8 @@ pub fn drift(trace: &AngleTrace, t0: f64) -> Option<(f64, f64)> {
 
 /// [`drift`] of the points `t`, `y`.
 fn line_drift(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
-    if t.len() < 3 {
-        return None;
-    }
-    let (_, slope, ss) = linear_fit(t, y)?;
-    let mt = t.iter().sum::<f64>() / t.len() as f64;
-    let sxx: f64 = t.iter().map(|v| (v - mt).powi(2)).sum();
+    let (_, slope, se) = slope_se(t, y)?;
     let span = t[t.len() - 1] - t[0];
-    let se = (ss / (t.len() - 2) as f64 / sxx).sqrt();
     Some((slope * span, se * span))
 }
 
