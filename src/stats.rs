@@ -47,6 +47,32 @@ pub fn batch_means(xs: &[f64], batches: usize) -> Option<(f64, f64)> {
     Some((mean, (var / batches as f64).sqrt()))
 }
 
+/// The lag-one autocorrelation of a series about its mean, Σ(xᵢ − x̄)(xᵢ₊₁ − x̄) / Σ(xᵢ − x̄)²:
+/// near 0 for independent values, cos(2π/P) for an oscillation of period P samples. NaN with
+/// fewer than two values or no scatter.
+pub fn lag_one_autocorrelation(xs: &[f64]) -> f64 {
+    if xs.len() < 2 {
+        return f64::NAN;
+    }
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    let ss: f64 = xs.iter().map(|x| (x - m).powi(2)).sum();
+    let lag: f64 = xs.windows(2).map(|w| (w[0] - m) * (w[1] - m)).sum();
+    lag / ss
+}
+
+/// How much correlation between successive values widens the variance of their mean: the
+/// first-order autoregressive model's (1 + ρ)/(1 − ρ), ρ the [`lag_one_autocorrelation`]
+/// (the effective count is n over it). 1 for ρ ≤ 0 or undefined: a negative ρ is not taken
+/// as a reason to trust the values more than independent ones.
+pub fn autoregressive_variance_factor(xs: &[f64]) -> f64 {
+    let rho = lag_one_autocorrelation(xs);
+    if rho > 0.0 {
+        (1.0 + rho) / (1.0 - rho)
+    } else {
+        1.0
+    }
+}
+
 /// A straight line y = a + b x fitted by weighted least squares.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LineFit {
@@ -210,6 +236,41 @@ mod tests {
         assert!((se / truth - 1.0).abs() < 0.2, "se {se}, truth {truth}");
         let naive = (var_x / n as f64).sqrt();
         assert!(truth / naive > 4.0);
+        // the series' own lag-one autocorrelation is its φ
+        let rho = lag_one_autocorrelation(&xs);
+        assert!((rho - phi).abs() < 0.005, "{rho}");
+    }
+
+    /// The lag-one autocorrelation by hand (1, 2, 4: deviations −4/3, −1/3, 5/3), of an
+    /// alternating series and of a sampled sine of period 36 samples (cos(2π/36) = 0.985).
+    #[test]
+    fn the_lag_one_autocorrelation_follows_its_formula() {
+        let r = lag_one_autocorrelation(&[1.0, 2.0, 4.0]);
+        assert!(
+            (r - (4.0 / 9.0 - 5.0 / 9.0) / (42.0 / 9.0)).abs() < 1e-12,
+            "{r}"
+        );
+        let alt: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert!((lag_one_autocorrelation(&alt) + 0.99).abs() < 1e-12);
+        let sine: Vec<f64> = (0..360)
+            .map(|i| (2.0 * std::f64::consts::PI * i as f64 / 36.0).sin())
+            .collect();
+        let r = lag_one_autocorrelation(&sine);
+        assert!(
+            (r - (2.0 * std::f64::consts::PI / 36.0).cos()).abs() < 0.005,
+            "{r}"
+        );
+        assert!(lag_one_autocorrelation(&[1.0]).is_nan());
+        assert!(lag_one_autocorrelation(&[2.0, 2.0]).is_nan());
+        let f = autoregressive_variance_factor(&sine);
+        assert!(
+            (f - (1.0 + r) / (1.0 - r)).abs() < 1e-12 && f > 100.0,
+            "{f}"
+        );
+        assert_eq!(autoregressive_variance_factor(&alt), 1.0);
+        assert_eq!(autoregressive_variance_factor(&[1.0]), 1.0);
     }
 
     /// Through the origin: points on y = 3x give b = 3 with no scatter; three uneven points

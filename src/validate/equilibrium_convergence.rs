@@ -51,11 +51,12 @@ pub struct EquilibriumRow {
     pub advancing_rest_deg: SeedSpread,
     pub receding_rest_deg: SeedSpread,
     pub rest_deg: SeedSpread,
-    /// each start's drift over the last quarter, the window θ is the mean of ([`drift`])
+    /// each start's drift between the last two quarters, the last the window θ is the mean
+    /// of ([`drift`])
     pub advancing_drift_deg: SeedSpread,
     pub receding_drift_deg: SeedSpread,
-    /// the seed-mean drift's standard error from each run's line fit, √(Σ se²)/n (the
-    /// readings taken as independent); NaN without a drift
+    /// the seed-mean drift's standard error from each run's [`drift`], √(Σ se²)/n; NaN
+    /// without a drift
     pub advancing_drift_se_deg: f64,
     pub receding_drift_se_deg: f64,
     /// each start's first half's relaxation at its last quarter minus what the last quarter
@@ -68,7 +69,7 @@ pub struct EquilibriumRow {
 struct StartFit {
     /// the [`relaxation`] over the second half
     rest_deg: f64,
-    /// the [`drift`] over the last quarter and its standard error
+    /// the [`drift`] between the last two quarters and its standard error
     drift_deg: f64,
     drift_se_deg: f64,
     /// the [`forecast_error`]
@@ -89,7 +90,7 @@ impl StartFit {
 /// a drop without two traces.
 fn start_fits(e: &Equilibrium) -> [StartFit; 2] {
     let fit = |tr: &AngleTrace| {
-        let (drift_deg, drift_se_deg) = drift(tr, 0.75 * tr.end()).unwrap_or((f64::NAN, f64::NAN));
+        let (drift_deg, drift_se_deg) = drift(tr).unwrap_or((f64::NAN, f64::NAN));
         StartFit {
             rest_deg: relaxation(tr, 0.5 * tr.end()).map_or(f64::NAN, |r| r.rest_deg),
             drift_deg,
@@ -510,10 +511,10 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
         s.dim,
         s.equilibrium_t_s.map_or(String::new(), |t| format!(
             " Each drop ran {t} s, its angle the mean over the last quarter."
-        )) + " Each start's drift is its θ(t)'s least-squares slope over the last quarter times that window's span, ± its standard error from the line's scatter (the readings taken as independent); its angle at rest is θ(t) over the second half fitted as θ_rest + A·e^(−t/τ), or its mean where the points lie on a flat line (drift within two standard errors of zero; – where they lie on a sloped one or the record has no θ(t)); its forecast error is the same fit of the run's first half (T/4 to T/2) at the last quarter's samples minus what they read: how far a rest angle from a run of half the length is off.",
+        )) + " Each start's drift is the slope between its θ(t)'s means over the third and the last quarter times a quarter's length (a line's slope × T/4; part of an oscillation longer than a quarter tilts it far less than a line through one quarter), ± its standard error from the scatter about the second half's line, widened for the readings' lag-one autocorrelation; its angle at rest is θ(t) over the second half fitted as θ_rest + A·e^(−t/τ), or its mean where the points lie on a flat line (drift within two standard errors of zero; – where they lie on a sloped one or the record has no θ(t)); its forecast error is the same fit of the run's first half (T/4 to T/2) at the last quarter's samples minus what they read: how far a rest angle from a run of half the length is off.",
         markdown(&s.checks)
     );
-    out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) | θ_A / θ_R drift, last quarter (°) | θ_A / θ_R at rest (°) | θ at rest (°) | θ_A / θ_R forecast error (°) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    out += "| Δx × | Δx (mm) | h (mm) | c (m/s) | Δt (s) | mass (mg) | particles | ratio | Young (°) | seeds read | θ (°) | θ − Young (°) | θ_A (°) | θ_R (°) | a/h | first layer (Δx) | θ_A / θ_R drift, last two quarters (°) | θ_A / θ_R at rest (°) | θ at rest (°) | θ_A / θ_R forecast error (°) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     let pm = |x: &SeedSpread| mean_sd(x, "");
     for r in &s.rows {
         let l = s
@@ -778,13 +779,14 @@ mod tests {
         assert_eq!(r.advancing_rest_deg.n, 2);
         assert!((r.advancing_rest_deg.mean - 77.0).abs() < 1e-6, "{r:?}");
         assert!(r.advancing_forecast_deg.mean.abs() < 1e-6, "{r:?}");
-        // the line through the last quarter of 20·e^(−t/0.02): about −20·(e^−6 − e^−8)
-        let tail = -20.0 * ((-6f64).exp() - (-8f64).exp());
+        // 20·e^(−t/0.02)'s mean over the last quarter minus over the third: about
+        // 10·(e^−6 − e^−8) − 10·(e^−4 − e^−6)
+        let tail = 10.0 * ((-6f64).exp() - (-8f64).exp()) - 10.0 * ((-4f64).exp() - (-6f64).exp());
         assert!(
             (r.advancing_drift_deg.mean / tail - 1.0).abs() < 0.2,
             "{r:?}"
         );
-        // the line: 50 °/s over the last 0.04 s, no rest angle, a first half that cannot
+        // the line: 50 °/s over a quarter, 0.04 s, no rest angle, a first half that cannot
         // curve towards one
         assert_eq!(r.receding_rest_deg.n, 0);
         assert_eq!(r.rest_deg.n, 0);
@@ -792,7 +794,7 @@ mod tests {
         assert!(r.receding_drift_se_deg < 1e-9);
         assert_eq!(r.receding_forecast_deg.n, 0);
         // two seeds' drifts of one line: the mean's se is each one's over √2
-        let one = drift(&e.traces[0], 0.12).unwrap().1;
+        let one = drift(&e.traces[0]).unwrap().1;
         assert!((r.advancing_drift_se_deg - one / 2f64.sqrt()).abs() < 1e-12);
         let s = EquilibriumConvergence::judged(3, Some(0.16), vec![l.clone()]);
         let csv = traces_csv(&s);
@@ -800,7 +802,7 @@ mod tests {
         assert!(csv.contains("\n0.5,2,10,0.7,below,0.16"), "{csv}");
         let md = equilibrium_convergence_markdown(&s);
         assert!(
-            md.contains("| -0.0 ± 0.0 / +2.0 ± 0.0 | 77.0 ± 0.0 / – | – |"),
+            md.contains("| -0.1 ± 0.0 / +2.0 ± 0.0 | 77.0 ± 0.0 / – | – |"),
             "{md}"
         );
         // records without traces: a header only, and every new column empty

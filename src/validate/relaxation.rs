@@ -1,12 +1,13 @@
 //! How far a drop's angle still had to go when its run ended: θ(t) of one start, fitted over
 //! the run's second half as an exponential relaxation θ(t) = θ_rest + A·e^{−(t − t₀)/τ}
-//! ([`relaxation`]), and its linear drift over the last quarter ([`drift`]), the window whose
-//! mean the equilibrium runs report. A contact line that creeps (finding 37: the 0.7 drops'
+//! ([`relaxation`]), and its drift between the last two quarters ([`drift`]), the last being
+//! the window whose mean the equilibrium runs report. A contact line that creeps (finding 37: the 0.7 drops'
 //! receding start climbs 3.4° between 0.08 s and 0.16 s) shows as a drift and a rest angle
 //! beyond the last reading; one that has stopped as neither.
 
 use super::*;
 use crate::measure::status::{fit_line_rss, slope_se};
+use crate::stats::autoregressive_variance_factor;
 
 /// θ(t) of one run: the mean of its two contact angles at each sample that read both.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -179,20 +180,45 @@ pub fn forecast_error(trace: &AngleTrace) -> Option<f64> {
     Some(t.iter().map(|&ti| fit.at(ti)).sum::<f64>() / n - y.iter().sum::<f64>() / n)
 }
 
-/// The drift of a trace's angle over its points from `t0` on: the least-squares line's slope
-/// times the window's span (degrees), and that figure's standard error from the scatter
-/// about the line (treated as independent readings, so a lower bound where the readings are
-/// correlated). `None` with fewer than three points.
-pub fn drift(trace: &AngleTrace, t0: f64) -> Option<(f64, f64)> {
-    let (t, y) = trace.from(t0);
-    line_drift(&t, &y)
+/// The drift of a trace's angle at its end: the slope between the means of its third and its
+/// last quarter (from T/2 to 3T/4, from 3T/4 to T) times a quarter's length T/4 (degrees), and
+/// that figure's standard error. A line gives its slope × T/4, as a line through the last
+/// quarter would; part of a swing longer than a quarter (a 30 mg drop at ratio 0.3 and Δx/2
+/// still oscillates with a 36 ms period at 0.08 s) tilts a line through one quarter far more
+/// than it parts two quarters' means. The error is the scatter s about the second half's
+/// least-squares line, s·√(1/n₃ + 1/n₄) over the two means, widened by the residuals'
+/// [`autoregressive_variance_factor`]. `None` with fewer than two points in either quarter.
+pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
+    let t_end = trace.end();
+    let (t, y) = trace.from(0.5 * t_end);
+    let split = t.partition_point(|&ti| ti < 0.75 * t_end - 1e-12);
+    if split < 2 || t.len() - split < 2 {
+        return None;
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (t3, t4) = t.split_at(split);
+    let (y3, y4) = y.split_at(split);
+    let per_s = 0.25 * t_end / (mean(t4) - mean(t3));
+    let (a, b, rss) = fit_line_rss(&t, &y)?;
+    let residuals = line_residuals(&t, &y, a, b);
+    let var = rss / (t.len() - 2) as f64 * autoregressive_variance_factor(&residuals);
+    let se = (var * (1.0 / t3.len() as f64 + 1.0 / t4.len() as f64)).sqrt();
+    Some(((mean(y4) - mean(y3)) * per_s, se * per_s))
 }
 
-/// [`drift`] of the points `t`, `y`.
+/// yᵢ − a − b tᵢ.
+fn line_residuals(t: &[f64], y: &[f64], a: f64, b: f64) -> Vec<f64> {
+    t.iter().zip(y).map(|(ti, yi)| yi - a - b * ti).collect()
+}
+
+/// The least-squares line's drift over the points `t`, `y`: its slope times their span, ±
+/// the slope's standard error from the scatter about the line widened by the residuals'
+/// [`autoregressive_variance_factor`], times the span.
 fn line_drift(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
-    let (_, slope, se) = slope_se(t, y)?;
+    let (a, slope, se) = slope_se(t, y)?;
+    let widen = autoregressive_variance_factor(&line_residuals(t, y, a, slope)).sqrt();
     let span = t[t.len() - 1] - t[0];
-    Some((slope * span, se * span))
+    Some((slope * span, widen * se * span))
 }
 
 #[cfg(test)]
@@ -279,19 +305,53 @@ mod tests {
         assert_eq!(relaxation(&line, 0.04), None);
         let short = trace(|t| 60.0 - (-t / 0.01).exp(), 5, 0.08);
         assert_eq!(relaxation(&short, 0.0), None);
-        assert_eq!(drift(&AngleTrace::default(), 0.0), None);
+        assert_eq!(drift(&AngleTrace::default()), None);
+        assert_eq!(drift(&trace(|_| 60.0, 4, 0.08)), None);
     }
 
     #[test]
-    fn a_settled_angle_has_no_drift_and_a_ramp_its_slope_times_the_span() {
+    fn a_settled_angle_has_no_drift_and_a_ramp_its_slope_times_a_quarter() {
         let flat = trace(|t| 75.0 + wobble(t), 80, 0.08);
-        let (d, se) = drift(&flat, 0.06).expect("a drift");
-        assert!(d.abs() < 3.0 * se && se < 0.3, "{d} ± {se}");
+        let (d, se) = drift(&flat).expect("a drift");
+        assert!(d.abs() < 3.0 * se && se < 0.15, "{d} ± {se}");
         let ramp = trace(|t| 60.0 + 50.0 * t, 80, 0.08);
-        let (d, se) = drift(&ramp, 0.06).expect("a drift");
-        // 50 °/s over the samples from 0.06 s to 0.08 s
+        let (d, se) = drift(&ramp).expect("a drift");
+        // 50 °/s over a quarter of 0.08 s
         assert!((d - 50.0 * 0.02).abs() < 1e-9, "{d}");
         assert!(se < 1e-9);
+    }
+
+    #[test]
+    fn part_of_an_oscillation_is_no_significant_drift() {
+        // a swing of ±5° with a 36 ms period, as a 30 mg drop at 0.3 still has at 0.08 s;
+        // a quarter of the run holds a little over half a period
+        let swing = |t: f64| 118.0 + 5.0 * (2.0 * std::f64::consts::PI * t / 0.036).sin();
+        let swing = trace(swing, 80, 0.08);
+        // a line through the last quarter reads it as a drift of 17 standard errors …
+        let (t, y) = swing.from(0.06);
+        let (_, slope, se) = slope_se(&t, &y).unwrap();
+        let span = t[t.len() - 1] - t[0];
+        assert!(
+            (slope * span).abs() > 15.0 * se * span,
+            "{} ± {}",
+            slope * span,
+            se * span
+        );
+        // … and still of 5 with the correlation of its residuals …
+        let (line, widened) = line_drift(&t, &y).unwrap();
+        assert!(line.abs() > 5.0 * widened, "{line} ± {widened}");
+        // … while the two last quarters' means part by a quarter of that, within 1 se
+        let (d, se) = drift(&swing).expect("a drift");
+        assert!(
+            d.abs() < 0.3 * line.abs() && d.abs() < se,
+            "{d} ± {se}, line {line}"
+        );
+        // scatter that alternates is not widened: the flat trace's wobble has ρ < 0
+        let flat = trace(|t| 75.0 + wobble(t), 80, 0.08);
+        let (t, y) = flat.from(0.06);
+        let (_, _, se) = slope_se(&t, &y).unwrap();
+        let (_, unwidened) = line_drift(&t, &y).unwrap();
+        assert_eq!(unwidened, se * (t[t.len() - 1] - t[0]));
     }
 
     #[test]
