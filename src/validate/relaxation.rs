@@ -187,7 +187,9 @@ pub fn forecast_error(trace: &AngleTrace) -> Option<f64> {
 /// still oscillates with a 36 ms period at 0.08 s) tilts a line through one quarter far more
 /// than it parts two quarters' means. The error is the scatter s about the second half's
 /// least-squares line, s·√(1/n₃ + 1/n₄) over the two means, widened by the residuals'
-/// [`autoregressive_variance_factor`]. `None` with fewer than two points in either quarter.
+/// [`autoregressive_variance_factor`]; ± 1.96 of it covers a still angle under first-order
+/// autoregressive noise of 160 samples 96 % of the time at φ = 0, 92 % at 0.5, 88 % at 0.8
+/// (the test below). `None` with fewer than two points in either quarter.
 pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
     let t_end = trace.end();
     let (t, y) = trace.from(0.5 * t_end);
@@ -352,6 +354,33 @@ mod tests {
         let (_, _, se) = slope_se(&t, &y).unwrap();
         let (_, unwidened) = line_drift(&t, &y).unwrap();
         assert_eq!(unwidened, se * (t[t.len() - 1] - t[0]));
+    }
+
+    /// How often the drift's ±1.96 se covers a zero drift: traces of 160 samples of
+    /// first-order autoregressive noise (sd 1°) at φ = 0 (independent), 0.5 and 0.8, 4000 each:
+    /// 96 %, 92 % and 88 % (ρ read from 80 residuals falls short of φ).
+    #[test]
+    fn the_drift_error_covers_a_still_angle_at_its_measured_rate() {
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        for (phi, lo, hi) in [(0.0, 0.945, 0.975), (0.5, 0.905, 0.94), (0.8, 0.86, 0.895)] {
+            let mut covered = 0;
+            for _ in 0..4000 {
+                let mut x = 0.0;
+                let theta_deg: Vec<f64> = (0..160)
+                    .map(|_| {
+                        x = phi * x
+                            + (1.0f64 - phi * phi).sqrt() * crate::stats::standard_normal(&mut rng);
+                        70.0 + x
+                    })
+                    .collect();
+                let t_s = (1..=160).map(|i| i as f64 * 1e-3).collect();
+                let (d, se) = drift(&AngleTrace { t_s, theta_deg }).unwrap();
+                covered += (d.abs() <= 1.96 * se) as usize;
+            }
+            let rate = covered as f64 / 4000.0;
+            assert!(rate >= lo && rate <= hi, "φ {phi}: coverage {rate}");
+        }
     }
 
     #[test]
