@@ -1,9 +1,9 @@
 //! How far a drop's angle still had to go when its run ended: θ(t) of one start, fitted over
 //! the run's second half as an exponential relaxation θ(t) = θ_rest + A·e^{−(t − t₀)/τ}
 //! ([`relaxation`]), and its drift between the last two quarters ([`drift`]), the last being
-//! the window whose mean the equilibrium runs report. A contact line that creeps (finding 37: the 0.7 drops'
-//! receding start climbs 3.4° between 0.08 s and 0.16 s) shows as a drift and a rest angle
-//! beyond the last reading; one that has stopped as neither.
+//! the window whose mean the equilibrium runs report. A contact line that creeps (finding 37:
+//! the 0.7 drops' receding start climbs 3.4° between 0.08 s and 0.16 s) shows as a drift and
+//! a rest angle beyond the last reading; one that has stopped as neither.
 
 use super::*;
 use crate::measure::status::{fit_line_rss, slope_se};
@@ -201,8 +201,9 @@ pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
     let (t3, t4) = t.split_at(split);
     let (y3, y4) = y.split_at(split);
     let per_s = 0.25 * t_end / (mean(t4) - mean(t3));
-    let (a, b, rss) = fit_line_rss(&t, &y)?;
+    let (a, b, _) = fit_line(&t, &y)?;
     let residuals = line_residuals(&t, &y, a, b);
+    let rss: f64 = residuals.iter().map(|r| r * r).sum();
     let var = rss / (t.len() - 2) as f64 * autoregressive_variance_factor(&residuals);
     let se = (var * (1.0 / t3.len() as f64 + 1.0 / t4.len() as f64)).sqrt();
     Some(((mean(y4) - mean(y3)) * per_s, se * per_s))
