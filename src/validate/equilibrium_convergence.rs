@@ -560,9 +560,11 @@ pub fn equilibrium_convergence_markdown(s: &EquilibriumConvergence) -> String {
 /// The saved studies of `dirs` (each a folder with the `equilibrium.json` and `config.toml`
 /// that `dropcal validate --equilibrium` writes) as one record, judged anew
 /// ([`EquilibriumConvergence::judged`]): their levels in the folders' order, a level of the
-/// same spacing and masses as an earlier one joined to it as more seeds. Refused: a missing or
-/// malformed file, folders of another dimension, base configuration (but for `scene.seed`)
-/// or drop time, a seed twice, and levels that share only some masses.
+/// same spacing and masses as an earlier one joined to it as more seeds (the same drops) or as
+/// more drops (the same seeds, other ratios: a study run one ratio at a time). Refused: a
+/// missing or malformed file, folders of another dimension, base configuration (but for
+/// `scene.seed`) or drop time, a seed twice, a drop twice, and levels that share only some
+/// masses.
 pub fn equilibrium_of_folders(
     dirs: &[std::path::PathBuf],
 ) -> Result<(Config, EquilibriumConvergence), String> {
@@ -632,26 +634,45 @@ pub fn equilibrium_of_folders(
                     crate::output::short(l.spacing_factor)
                 )
             };
-            if l.runs.len() != l.seeds.len() || l.runs.iter().any(|r| r.len() != l.runs[0].len()) {
+            if l.runs.is_empty()
+                || l.runs.len() != l.seeds.len()
+                || l.runs.iter().any(|r| r.len() != l.runs[0].len())
+            {
                 return Err(at("does not hold one run list per seed"));
             }
             let same = |o: &EquilibriumLevel| {
                 o.spacing_factor == l.spacing_factor && o.masses_mg == l.masses_mg
             };
             if let Some(o) = levels.iter_mut().find(|o| same(o)) {
-                // more seeds of the same drops
-                if let Some(s) = l.seeds.iter().find(|s| o.seeds.contains(s)) {
-                    return Err(at(&format!("has seed {s} in an earlier folder too")));
-                }
                 let drops = |r: &[Equilibrium]| -> Vec<(f64, f64)> {
                     r.iter().map(|e| (e.mass_mg, e.ratio)).collect()
                 };
-                if drops(&o.runs[0]) != drops(&l.runs[0]) {
-                    return Err(at("has other ratios than an earlier folder's"));
+                let (earlier, these) = (drops(&o.runs[0]), drops(&l.runs[0]));
+                if earlier == these {
+                    // more seeds of the same drops
+                    if let Some(s) = l.seeds.iter().find(|s| o.seeds.contains(s)) {
+                        return Err(at(&format!("has seed {s} in an earlier folder too")));
+                    }
+                    o.seeds.extend(l.seeds);
+                    o.runs.extend(l.runs);
+                    continue;
                 }
-                o.seeds.extend(l.seeds);
-                o.runs.extend(l.runs);
-                continue;
+                if o.seeds == l.seeds && these.iter().all(|d| !earlier.contains(d)) {
+                    // more drops of the same seeds, kept in order of mass, then ratio
+                    for (runs, more) in o.runs.iter_mut().zip(l.runs) {
+                        runs.extend(more);
+                        runs.sort_by(|a, b| {
+                            (a.mass_mg.total_cmp(&b.mass_mg)).then(a.ratio.total_cmp(&b.ratio))
+                        });
+                    }
+                    continue;
+                }
+                return Err(at(&format!(
+                    "has seeds {:?} and drops (mg, ratio) {these:?}, an earlier folder's level \
+                     seeds {:?} and drops {earlier:?}: a level joins one of the same drops as \
+                     more seeds, or one of the same seeds as other drops",
+                    l.seeds, o.seeds
+                )));
             }
             let overlap = levels.iter().any(|o| {
                 o.spacing_factor == l.spacing_factor
@@ -969,6 +990,32 @@ mod tests {
         );
         let e = err(&[a.clone(), mixed]);
         assert!(e.contains("shares some of its masses"), "{e}");
+        // the same seeds at another ratio join as more drops, in order of ratio
+        let ratio = |f: f64, seeds: &[u64], r: f64| {
+            let mut l = seeded(f, seeds, 10.0);
+            for run in &mut l.runs {
+                run[0].ratio = r;
+            }
+            l
+        };
+        let r03 = save("r03", &base, vec![ratio(1.0, &[1, 2], 0.3)]);
+        let (_, s) = equilibrium_of_folders(&[a.clone(), r03.clone()]).unwrap();
+        assert_eq!(s.levels.len(), 2);
+        assert_eq!(s.levels[0].seeds, vec![1, 2]);
+        for run in &s.levels[0].runs {
+            let ratios: Vec<f64> = run.iter().map(|e| e.ratio).collect();
+            assert_eq!(ratios, vec![0.3, 0.5]);
+        }
+        assert_eq!(s.rows.iter().filter(|r| r.spacing_factor == 1.0).count(), 2);
+        // … but not other seeds of other drops, nor a drop twice with other seeds
+        let r07 = save("r07", &later, vec![ratio(1.0, &[3], 0.7)]);
+        let e = err(&[a.clone(), r07]);
+        assert!(
+            e.contains("a level joins one of the same drops as more seeds"),
+            "{e}"
+        );
+        let e = err(&[a.clone(), r03.clone(), r03]);
+        assert!(e.contains("has seeds [1, 2] and drops"), "{e}");
         let mut other = base.clone();
         other.fluid.c = 20.0;
         let d = save("d", &other, vec![seeded(0.5, &[5], 20.0)]);

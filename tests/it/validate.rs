@@ -1112,16 +1112,41 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
     let j1 = read(&one);
     assert_eq!(j1["levels"][0]["runs"][0].as_array().unwrap().len(), 1);
     assert_eq!(j1["levels"][0]["runs"][0][0], jc["levels"][0]["runs"][0][2]);
-    // ... and its level joins no level of other ratios
+    // ... it joins the same seed's other ratios as the study that ran all three ...
+    let two = crate::cli::tmp("equilibrium-two-ratios");
+    let mut args = common.to_vec();
+    args.extend_from_slice(&shared);
+    args.extend_from_slice(&[
+        "--equilibrium-ratios",
+        "0.5,0.3",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    let (code, _, err) = crate::cli::dropcal(&args);
+    assert_eq!(code, 0, "{err}");
+    let joined = crate::cli::tmp("equilibrium-ratios-joined");
+    let dirs = format!("{},{}", one.display(), two.display());
+    let (code, _, err) = crate::cli::dropcal(&[
+        "report",
+        "--equilibrium",
+        &dirs,
+        "--out",
+        joined.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let jj = read(&joined);
+    assert_eq!(jj["levels"][0]["runs"][0], jc["levels"][0]["runs"][0]);
+    assert_eq!(rows_at(&jj, 0.8).len(), 3);
+    // ... but no level of other seeds and other ratios
     let dirs = format!("{},{}", b.display(), one.display());
     let (code, _, err) = crate::cli::dropcal(&["report", "--equilibrium", &dirs, "--out", t]);
     assert_ne!(code, 0);
     assert!(
-        err.contains("has other ratios than an earlier folder's"),
+        err.contains("a level joins one of the same drops as more seeds"),
         "{err}"
     );
     assert!(!twice.exists());
-    for d in [&out, &b, &c, &merged, &one] {
+    for d in [&out, &b, &c, &merged, &one, &two, &joined] {
         std::fs::remove_dir_all(d).ok();
     }
     let bad: &[(&[&str], &str)] = &[
