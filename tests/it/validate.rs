@@ -1094,16 +1094,15 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
     assert!(err.contains("has seed 1 in an earlier folder too"), "{err}");
     assert!(!twice.exists());
     // one ratio alone: its runs are the study's own, read from the shared answers
+    let of_ratios = |ratios: &str, out: &std::path::Path| {
+        let mut args = common.to_vec();
+        args.extend_from_slice(&shared);
+        let out = out.to_str().unwrap();
+        args.extend_from_slice(&["--equilibrium-ratios", ratios, "--out", out]);
+        crate::cli::dropcal(&args)
+    };
     let one = crate::cli::tmp("equilibrium-one-ratio");
-    let mut args = common.to_vec();
-    args.extend_from_slice(&shared);
-    args.extend_from_slice(&[
-        "--equilibrium-ratios",
-        "0.7",
-        "--out",
-        one.to_str().unwrap(),
-    ]);
-    let (code, _, err) = crate::cli::dropcal(&args);
+    let (code, _, err) = of_ratios("0.7", &one);
     assert_eq!(code, 0, "{err}");
     assert!(
         err.contains("1 of 1 validate-equilibrium tasks answered before"),
@@ -1114,15 +1113,7 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
     assert_eq!(j1["levels"][0]["runs"][0][0], jc["levels"][0]["runs"][0][2]);
     // ... it joins the same seed's other ratios as the study that ran all three ...
     let two = crate::cli::tmp("equilibrium-two-ratios");
-    let mut args = common.to_vec();
-    args.extend_from_slice(&shared);
-    args.extend_from_slice(&[
-        "--equilibrium-ratios",
-        "0.5,0.3",
-        "--out",
-        two.to_str().unwrap(),
-    ]);
-    let (code, _, err) = crate::cli::dropcal(&args);
+    let (code, _, err) = of_ratios("0.5,0.3", &two);
     assert_eq!(code, 0, "{err}");
     let joined = crate::cli::tmp("equilibrium-ratios-joined");
     let dirs = format!("{},{}", one.display(), two.display());
