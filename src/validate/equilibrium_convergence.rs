@@ -626,7 +626,11 @@ pub fn equilibrium_of_folders(
                 _ => t = Some(s),
             }
         }
-        for l in saved.levels {
+        for mut l in saved.levels {
+            // each seed's drops in order of mass, then ratio, whatever order a study ran them in
+            for runs in &mut l.runs {
+                runs.sort_by(by_drop);
+            }
             let at = |what: &str| {
                 format!(
                     "{}: the level at Δx × {} {what}",
@@ -661,9 +665,7 @@ pub fn equilibrium_of_folders(
                     // more drops of the same seeds, kept in order of mass, then ratio
                     for (runs, more) in o.runs.iter_mut().zip(l.runs) {
                         runs.extend(more);
-                        runs.sort_by(|a, b| {
-                            (a.mass_mg.total_cmp(&b.mass_mg)).then(a.ratio.total_cmp(&b.ratio))
-                        });
+                        runs.sort_by(by_drop);
                     }
                     continue;
                 }
@@ -689,6 +691,13 @@ pub fn equilibrium_of_folders(
     }
     let (cfg, _, _) = base.expect("one folder at least");
     Ok((cfg, EquilibriumConvergence::judged(dim, t, levels)))
+}
+
+/// Drops in order of mass, then ratio.
+fn by_drop(a: &Equilibrium, b: &Equilibrium) -> std::cmp::Ordering {
+    a.mass_mg
+        .total_cmp(&b.mass_mg)
+        .then(a.ratio.total_cmp(&b.ratio))
 }
 
 /// `dropcal report --equilibrium`: [`equilibrium_of_folders`] written into `out` as
@@ -1014,8 +1023,18 @@ mod tests {
             e.contains("a level joins one of the same drops as more seeds"),
             "{e}"
         );
-        let e = err(&[a.clone(), r03.clone(), r03]);
+        let e = err(&[a.clone(), r03.clone(), r03.clone()]);
         assert!(e.contains("has seeds [1, 2] and drops"), "{e}");
+        // a study that ran its ratios in another order joins as more seeds of the same drops
+        let mut both = ratio(1.0, &[3], 0.5);
+        let mut r03_of_3 = both.runs[0][0].clone();
+        r03_of_3.ratio = 0.3;
+        both.runs[0].push(r03_of_3);
+        let swapped = save("swapped", &later, vec![both]);
+        let (_, s) = equilibrium_of_folders(&[a.clone(), r03, swapped]).unwrap();
+        assert_eq!(s.levels[0].seeds, vec![1, 2, 3]);
+        let ratios: Vec<f64> = s.levels[0].runs[2].iter().map(|e| e.ratio).collect();
+        assert_eq!(ratios, vec![0.3, 0.5]);
         let mut other = base.clone();
         other.fluid.c = 20.0;
         let d = save("d", &other, vec![seeded(0.5, &[5], 20.0)]);
