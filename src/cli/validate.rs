@@ -241,6 +241,7 @@ fn equilibrium_convergence(a: &ValidateArgs, cfg: &Config, pool: &rayon::ThreadP
             Err(e) => return input_error(e),
         }
     }
+    plan.sort_equilibrium_drops();
     if let Some(t) = a.equilibrium_t {
         if !(t.is_finite() && t > 0.0 && t <= 10.0) {
             return input_error(format!(

@@ -20,27 +20,34 @@ pub fn slope_ci95(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
 }
 
 /// The least-squares line y = a + b x with its slope's standard error from the scatter about
-/// the line, √(rss / (n − 2) / Σ(x − x̄)²); (a, b, se). `None` with fewer than three points.
+/// the line, [`slope_standard_error`]; (a, b, se). `None` with fewer than three points.
 pub fn slope_se(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    let (a, b, rss) = fit_line_rss(x, y)?;
+    Some((a, b, slope_standard_error(x, rss)?))
+}
+
+/// The standard error of a least-squares slope over the abscissae `x` whose residual sum of
+/// squares is `rss`: √(rss / (n − 2) / Σ(x − x̄)²). `None` with fewer than three points or
+/// with all `x` equal.
+pub fn slope_standard_error(x: &[f64], rss: f64) -> Option<f64> {
     if x.len() < 3 {
         return None;
     }
-    let (a, b, rss) = fit_line_rss(x, y)?;
     let n = x.len() as f64;
     let mx = x.iter().sum::<f64>() / n;
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
-    Some((a, b, (rss / (n - 2.0) / sxx).sqrt()))
+    (sxx > 0.0).then(|| (rss / (n - 2.0) / sxx).sqrt())
 }
 
 /// The least-squares line y = a + b x with its residual sum of squares; (a, b, rss).
 pub fn fit_line_rss(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
     let (a, b, _) = fit_line(x, y)?;
-    let rss = x
-        .iter()
-        .zip(y)
-        .map(|(xi, yi)| (yi - a - b * xi).powi(2))
-        .sum();
-    Some((a, b, rss))
+    Some((a, b, residuals(x, y, a, b).map(|r| r * r).sum()))
+}
+
+/// The residuals yᵢ − a − b xᵢ of the points about the line y = a + b x.
+pub fn residuals<'a>(x: &'a [f64], y: &'a [f64], a: f64, b: f64) -> impl Iterator<Item = f64> + 'a {
+    x.iter().zip(y).map(move |(xi, yi)| yi - a - b * xi)
 }
 
 /// Least-squares line y = a + b x; (a, b, r²).
@@ -157,5 +164,13 @@ mod tests {
         // Student's t at 2 degrees of freedom, 4.302653
         assert!((h - 4.302653 * se).abs() < 1e-5, "{h}");
         assert!(slope_se(&[0.0, 1.0], &[1.0, 3.0]).is_none());
+        let r: Vec<f64> = residuals(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5], a, b).collect();
+        for (ri, want) in r.iter().zip([0.1, -0.05, -0.2, 0.15]) {
+            assert!((ri - want).abs() < 1e-12, "{r:?}");
+        }
+        let (_, _, rss) = fit_line_rss(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5]).unwrap();
+        assert!((rss - 0.075).abs() < 1e-12, "{rss}");
+        assert_eq!(slope_standard_error(&[0.0, 1.0, 2.0, 3.0], rss), Some(se));
+        assert!(slope_standard_error(&[2.0, 2.0, 2.0], 1.0).is_none());
     }
 }

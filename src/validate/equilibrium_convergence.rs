@@ -229,8 +229,10 @@ fn seed_mean(drops: &[&Equilibrium]) -> Equilibrium {
 
 /// Run the plan's equilibrium drops (`plan.equilibrium_masses` × `plan.equilibrium_ratios`,
 /// `plan.equilibrium_t`) at each of `spacings` (factors of the base's Δx, coarsest first is the
-/// order they run in) and at `seeds` jitter seeds from the base's `scene.seed` on. With
-/// `answers`, every run is kept there as it finishes and one kept before is not run again.
+/// order they run in) and at `seeds` jitter seeds from the base's `scene.seed` on. Each seed's
+/// drops run and are recorded in order of mass, then ratio, whatever order the plan lists them
+/// in, so that studies of the same drops join as more seeds. With `answers`, every run is kept
+/// there as it finishes and one kept before is not run again.
 pub fn equilibrium_convergence(
     base: &Config,
     plan: &Plan,
@@ -239,6 +241,8 @@ pub fn equilibrium_convergence(
     answers: Option<&crate::farm::Answers>,
 ) -> Result<EquilibriumConvergence, String> {
     one_count_per_mass(base)?;
+    let mut plan = plan.clone();
+    plan.sort_equilibrium_drops();
     if spacings.is_empty() || seeds == 0 {
         return Err("the study needs at least one spacing and one seed".into());
     }
@@ -627,7 +631,8 @@ pub fn equilibrium_of_folders(
             }
         }
         for mut l in saved.levels {
-            // each seed's drops in order of mass, then ratio, whatever order a study ran them in
+            // each seed's drops in order of mass, then ratio: a folder written before the study
+            // sorted its plan holds them in the order `--equilibrium-ratios` gave
             for runs in &mut l.runs {
                 runs.sort_by(by_drop);
             }

@@ -170,6 +170,13 @@ impl Plan {
             }
         }
     }
+
+    /// The equilibrium drops' masses and ratios in ascending order: the order
+    /// [`equilibrium_convergence`] runs and records them in.
+    pub fn sort_equilibrium_drops(&mut self) {
+        self.equilibrium_masses.sort_by(f64::total_cmp);
+        self.equilibrium_ratios.sort_by(f64::total_cmp);
+    }
 }
 
 /// The smallest radius, in kernel supports h, that the plan's free drops keep. A 3D drop of

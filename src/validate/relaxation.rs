@@ -6,7 +6,7 @@
 //! a rest angle beyond the last reading; one that has stopped as neither.
 
 use super::*;
-use crate::measure::status::{fit_line_rss, slope_se};
+use crate::measure::status::{fit_line_rss, residuals, slope_standard_error};
 use crate::stats::autoregressive_variance_factor;
 
 /// θ(t) of one run: the mean of its two contact angles at each sample that read both.
@@ -202,24 +202,21 @@ pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
     let (y3, y4) = y.split_at(split);
     let per_s = 0.25 * t_end / (mean(t4) - mean(t3));
     let (a, b, _) = fit_line(&t, &y)?;
-    let residuals = line_residuals(&t, &y, a, b);
+    let residuals: Vec<f64> = residuals(&t, &y, a, b).collect();
     let rss: f64 = residuals.iter().map(|r| r * r).sum();
     let var = rss / (t.len() - 2) as f64 * autoregressive_variance_factor(&residuals);
     let se = (var * (1.0 / t3.len() as f64 + 1.0 / t4.len() as f64)).sqrt();
     Some(((mean(y4) - mean(y3)) * per_s, se * per_s))
 }
 
-/// yᵢ − a − b tᵢ.
-fn line_residuals(t: &[f64], y: &[f64], a: f64, b: f64) -> Vec<f64> {
-    t.iter().zip(y).map(|(ti, yi)| yi - a - b * ti).collect()
-}
-
 /// The least-squares line's drift over the points `t`, `y`: its slope times their span, ±
 /// the slope's standard error from the scatter about the line widened by the residuals'
 /// [`autoregressive_variance_factor`], times the span.
 fn line_drift(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
-    let (a, slope, se) = slope_se(t, y)?;
-    let widen = autoregressive_variance_factor(&line_residuals(t, y, a, slope)).sqrt();
+    let (a, slope, _) = fit_line(t, y)?;
+    let residuals: Vec<f64> = residuals(t, y, a, slope).collect();
+    let se = slope_standard_error(t, residuals.iter().map(|r| r * r).sum())?;
+    let widen = autoregressive_variance_factor(&residuals).sqrt();
     let span = t[t.len() - 1] - t[0];
     Some((slope * span, widen * se * span))
 }
@@ -227,6 +224,7 @@ fn line_drift(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::measure::status::slope_se;
 
     fn trace(f: impl Fn(f64) -> f64, n: usize, t_end: f64) -> AngleTrace {
         let t_s: Vec<f64> = (1..=n).map(|i| t_end * i as f64 / n as f64).collect();

@@ -1115,6 +1115,13 @@ fn the_equilibrium_study_writes_its_record_and_rejects_bad_input() {
     let two = crate::cli::tmp("equilibrium-two-ratios");
     let (code, _, err) = of_ratios("0.5,0.3", &two);
     assert_eq!(code, 0, "{err}");
+    assert!(err.contains("at ratios [0.3, 0.5]"), "{err}");
+    // ... recorded in order of ratio, as the three-ratio study's first two drops
+    let j2 = read(&two);
+    assert_eq!(
+        j2["levels"][0]["runs"][0].as_array().unwrap()[..],
+        jc["levels"][0]["runs"][0].as_array().unwrap()[..2]
+    );
     let joined = crate::cli::tmp("equilibrium-ratios-joined");
     let dirs = format!("{},{}", one.display(), two.display());
     let (code, _, err) = crate::cli::dropcal(&[
