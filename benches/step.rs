@@ -125,29 +125,47 @@ fn numerics(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
+    // the cell of reports/equilibrium-resolution-w3core40-3d: Wendland C2 at 3Δx with cores of
+    // 0.4, the boundary force, the thermostat and c = 14 m/s (docs/physics.md, findings 23, 36)
+    const CELL: &[&str] = &[
+        "surface.core_ff=0.4",
+        "surface.core_fw=0.4",
+        "surface.s_ff=0.002633294",
+        "surface.s_fw=0.002369965",
+        "surface.s_fn=0.001316647",
+        "sph.nu=1e-8",
+        "sph.thermostat_v=0.18",
+        "sph.thermostat_rate=100",
+        "fluid.c=14",
+    ];
     for (name, file, extra) in [
-        ("thesis_hand", "data/hand-3d.toml", None),
+        ("thesis_hand", "data/hand-3d.toml", &[][..]),
         (
             "thesis_hand_lane_sums",
             "data/hand-3d.toml",
-            Some("sph.exact_sums=false"),
+            &["sph.exact_sums=false"][..],
         ),
         (
             "thesis_hand_lane_forces",
             "data/hand-3d.toml",
-            Some("sph.lane_forces=true"),
+            &["sph.lane_forces=true"][..],
         ),
-        ("thesis_sigma", "docs/physics/Q2-sum-cos.toml", None),
-        ("w3_continuity_cores", "docs/physics/W3-con-core.toml", None),
-        ("w4_continuity_cores", "docs/physics/W4-con-core.toml", None),
+        ("thesis_sigma", "docs/physics/Q2-sum-cos.toml", &[]),
+        ("w3_continuity_cores", "docs/physics/W3-con-core.toml", &[]),
+        ("w4_continuity_cores", "docs/physics/W4-con-core.toml", &[]),
         (
             "w4_continuity_cores_laminar",
             "docs/physics/W4-con-core-lam.toml",
-            None,
+            &[],
+        ),
+        (
+            "w3_cores40_thermostat_c14",
+            "docs/physics/W3-core-pack-anneal-bd.toml",
+            CELL,
         ),
     ] {
         let mut sets = vec!["scene.mass_mg=10.0".to_string()];
-        sets.extend(extra.map(String::from));
+        sets.extend(extra.iter().map(|s| s.to_string()));
         let cfg = Config::resolve(Some(3), Some(&root.join(file)), &sets).expect("valid config");
         // a scheme that blows up after thousands of steps is restarted from its warmed-up
         // state (outside the timing): the cost per step is what is measured, not its fate
