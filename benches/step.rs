@@ -125,19 +125,6 @@ fn numerics(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
-    // the cell of reports/equilibrium-resolution-w3core40-3d: Wendland C2 at 3Δx with cores of
-    // 0.4, the boundary force, the thermostat and c = 14 m/s (docs/physics.md, findings 23, 36)
-    const CELL: &[&str] = &[
-        "surface.core_ff=0.4",
-        "surface.core_fw=0.4",
-        "surface.s_ff=0.002633294",
-        "surface.s_fw=0.002369965",
-        "surface.s_fn=0.001316647",
-        "sph.nu=1e-8",
-        "sph.thermostat_v=0.18",
-        "sph.thermostat_rate=100",
-        "fluid.c=14",
-    ];
     for (name, file, extra) in [
         ("thesis_hand", "data/hand-3d.toml", &[][..]),
         (
@@ -158,10 +145,11 @@ fn numerics(c: &mut Criterion) {
             "docs/physics/W4-con-core-lam.toml",
             &[],
         ),
+        // the cell of reports/equilibrium-resolution-w3core40-3d
         (
             "w3_cores40_thermostat_c14",
-            "docs/physics/W3-core-pack-anneal-bd.toml",
-            CELL,
+            "docs/physics/W3-core40-thermostat-c14.toml",
+            &[],
         ),
     ] {
         let mut sets = vec!["scene.mass_mg=10.0".to_string()];

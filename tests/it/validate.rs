@@ -199,6 +199,32 @@ fn more_adhesion_gives_a_smaller_equilibrium_angle() {
     assert!((e[1].measured_deg - 114.9).abs() < 3.0, "{e:?}");
 }
 
+/// `docs/physics/W3-core40-thermostat-c14.toml` is the equilibrium study's cell: its base file
+/// with the study's nine `--set`s, and the configuration that study's folder was run from.
+#[test]
+fn the_cell_file_is_the_studys_base_with_its_sets() {
+    let sets: Vec<String> = [
+        "surface.core_ff=0.4",
+        "surface.core_fw=0.4",
+        "surface.s_ff=0.002633294",
+        "surface.s_fw=0.002369965",
+        "surface.s_fn=0.001316647",
+        "sph.nu=1e-8",
+        "sph.thermostat_v=0.18",
+        "sph.thermostat_rate=100",
+        "fluid.c=14",
+    ]
+    .map(String::from)
+    .to_vec();
+    let cell = committed(3, "docs/physics/W3-core40-thermostat-c14.toml", &[]);
+    assert_eq!(
+        cell,
+        committed(3, "docs/physics/W3-core-pack-anneal-bd.toml", &sets)
+    );
+    let saved = "reports/equilibrium-resolution-w3core40-3d/10mg-seed1/config.toml";
+    assert_eq!(cell, committed(3, saved, &[]));
+}
+
 /// A liquid with a wettability: the packed cap start of `docs/physics/Q2-sum-lam6-pack.toml`
 /// begun 25° above and below Young's angle at s_fw = s_fn = 0.7 s_ff stops on either side of
 /// Young's 66.4°: the advancing run above it, the receding run below it, so Young's angle lies
