@@ -114,6 +114,17 @@ impl<const D: usize> CellGrid<D> {
     /// `slot` indexes [`Self::sorted_position`].
     #[inline]
     pub fn for_each_in_stencil(&self, p: &Vector<D>, mut f: impl FnMut(u32, usize)) {
+        self.for_each_run(p, |a, b| {
+            for slot in a..b {
+                f(self.order[slot], slot);
+            }
+        });
+    }
+
+    /// Calls `f(a, b)` for each contiguous run `a..b` of sorted slots that makes up the 3^D
+    /// cells around `p`: 3^(D−1) runs (rows along the first axis), in ascending slot order.
+    #[inline]
+    fn for_each_run(&self, p: &Vector<D>, mut f: impl FnMut(usize, usize)) {
         let c = self.coords(p);
         let mut lo = [0usize; D];
         let mut hi = [0usize; D];
@@ -134,10 +145,78 @@ impl<const D: usize> CellGrid<D> {
                 row = row * self.dims[d] + idx[d];
             }
             let base = row * self.dims[0];
-            let a = self.cell_start[base + lo[0]] as usize;
-            let b = self.cell_start[base + hi[0] + 1] as usize;
-            for slot in a..b {
-                f(self.order[slot], slot);
+            f(
+                self.cell_start[base + lo[0]] as usize,
+                self.cell_start[base + hi[0] + 1] as usize,
+            );
+            let mut d = 1;
+            loop {
+                if d == D {
+                    return;
+                }
+                if idx[d] < hi[d] {
+                    idx[d] += 1;
+                    break;
+                }
+                idx[d] = lo[d];
+                d += 1;
+            }
+        }
+    }
+
+    /// [`Self::for_each_run`] without the runs and cells that lie wholly beyond `radius` of
+    /// `p`: a row of the stencil whose distance across the other axes already reaches the
+    /// radius is skipped, and a row's end cells are dropped while their box is that far. A
+    /// box is taken a billionth of a cell nearer than it is, so that no point that a rounding
+    /// of its cell's edge put inside is lost: the runs are a subset of the stencil's, in its
+    /// order, and hold every point within the radius.
+    #[inline]
+    fn for_each_run_within(&self, p: &Vector<D>, radius: f64, mut f: impl FnMut(usize, usize)) {
+        let c = self.coords(p);
+        let cell = 1.0 / self.inv_cell;
+        let slack = 1e-9 * cell;
+        let r2max = radius * radius;
+        // the squared gap between p and cell `i` along axis `d` (0 inside it)
+        let gap2 = |d: usize, i: usize| {
+            let lo = self.origin[d] + i as f64 * cell;
+            let g = (lo - p[d]).max(p[d] - (lo + cell)) - slack;
+            let g = g.max(0.0);
+            g * g
+        };
+        let mut lo = [0usize; D];
+        let mut hi = [0usize; D];
+        for d in 0..D {
+            let l = (c[d] - 1).max(0);
+            let h = (c[d] + 1).min(self.dims[d] as isize - 1);
+            if l > h {
+                return;
+            }
+            lo[d] = l as usize;
+            hi[d] = h as usize;
+        }
+        let mut idx = lo;
+        loop {
+            let mut row = 0usize;
+            let mut d2 = 0.0;
+            for d in (1..D).rev() {
+                row = row * self.dims[d] + idx[d];
+                d2 += gap2(d, idx[d]);
+            }
+            if d2 < r2max {
+                let (mut a0, mut b0) = (lo[0], hi[0]);
+                while a0 < b0 && d2 + gap2(0, a0) >= r2max {
+                    a0 += 1;
+                }
+                while b0 > a0 && d2 + gap2(0, b0) >= r2max {
+                    b0 -= 1;
+                }
+                if d2 + gap2(0, a0) < r2max {
+                    let base = row * self.dims[0];
+                    f(
+                        self.cell_start[base + a0] as usize,
+                        self.cell_start[base + b0 + 1] as usize,
+                    );
+                }
             }
             let mut d = 1;
             loop {
@@ -152,6 +231,44 @@ impl<const D: usize> CellGrid<D> {
                 d += 1;
             }
         }
+    }
+
+    /// Appends to `js` and `rs` every point j ≠ `skip` within distance `radius` of `p` and its
+    /// distance: the same points, order and distances as [`Self::for_each_within`]. The
+    /// stencil's runs within reach ([`Self::for_each_run_within`]) are tested in blocks
+    /// without a branch on the test (a point is written and the end advanced only when it is
+    /// kept): in a candidate search about five points in six lie outside the radius, and a
+    /// branch on that is mispredicted as often.
+    #[inline]
+    pub fn append_within(
+        &self,
+        p: &Vector<D>,
+        radius: f64,
+        skip: Option<u32>,
+        js: &mut Vec<u32>,
+        rs: &mut Vec<f64>,
+    ) {
+        const BLOCK: usize = 64;
+        let r2max = radius * radius;
+        let skip = skip.unwrap_or(u32::MAX);
+        let (mut bj, mut br) = ([0u32; BLOCK], [0f64; BLOCK]);
+        self.for_each_run_within(p, radius, |a, b| {
+            let mut start = a;
+            while start < b {
+                let end = b.min(start + BLOCK);
+                let mut n = 0;
+                for slot in start..end {
+                    let j = self.order[slot];
+                    let r2 = norm2(&sub(p, &self.sorted[slot]));
+                    bj[n] = j;
+                    br[n] = r2;
+                    n += usize::from((r2 < r2max) & (j != skip));
+                }
+                js.extend_from_slice(&bj[..n]);
+                rs.extend(br[..n].iter().map(|r2| r2.sqrt()));
+                start = end;
+            }
+        });
     }
 
     /// The position of the point in sorted slot `slot`.
@@ -295,12 +412,8 @@ impl PairList {
                 chunk.start.push(0);
                 for (k, p) in qs.iter().enumerate() {
                     let i = (c * CHUNK + k) as u32;
-                    grid.for_each_within(p, h, |j, r| {
-                        if !(exclude_self && j == i) {
-                            chunk.j.push(j);
-                            chunk.r.push(r);
-                        }
-                    });
+                    let skip = exclude_self.then_some(i);
+                    grid.append_within(p, h, skip, &mut chunk.j, &mut chunk.r);
                     chunk.start.push(chunk.j.len() as u32);
                 }
             });
@@ -522,6 +635,74 @@ mod tests {
             for (&j, &r) in js.iter().zip(rs) {
                 assert!((r - norm2(&sub(&pts[i], &pts[j as usize])).sqrt()).abs() < 1e-15);
             }
+        }
+    }
+
+    /// The branch-free append finds what the closure search finds, in its order and to the
+    /// bit, with and without a skipped point, for the set's own points and for queries half
+    /// outside its grid, on a sparse set and on one dense enough that a stencil row spans
+    /// several blocks; returns the share of the stencil's slots the trimmed runs visit.
+    fn append_matches_the_closure_search<const D: usize>(n: usize, radius: f64) -> f64 {
+        let pts = lcg_points::<D>(n, 11);
+        let outside: Vec<Vector<D>> = lcg_points::<D>(n / 2, 5)
+            .iter()
+            .map(|q| std::array::from_fn(|d| q[d] + 0.5))
+            .collect();
+        let grid = CellGrid::build(&pts, radius);
+        let (mut longest, mut full, mut trimmed) = (0, 0, 0);
+        for (i, p) in pts.iter().chain(&outside).enumerate() {
+            grid.for_each_run(p, |a, b| {
+                longest = longest.max(b - a);
+                full += b - a;
+            });
+            grid.for_each_run_within(p, radius, |a, b| trimmed += b - a);
+            for skip in [None, Some(i as u32)] {
+                let mut want = Vec::new();
+                grid.for_each_within(p, radius, |j, r| {
+                    if Some(j) != skip {
+                        want.push((j, r.to_bits()));
+                    }
+                });
+                let (mut js, mut rs) = (vec![7], vec![0.5]);
+                grid.append_within(p, radius, skip, &mut js, &mut rs);
+                assert_eq!((js[0], rs[0]), (7, 0.5), "appends, keeps what was there");
+                let got: Vec<(u32, u64)> = js[1..]
+                    .iter()
+                    .zip(&rs[1..])
+                    .map(|(&j, r)| (j, r.to_bits()))
+                    .collect();
+                assert_eq!(got, want, "point {i}, skip {skip:?}");
+            }
+        }
+        if n > 1000 {
+            assert!(
+                longest > 3 * 64,
+                "a row spans several blocks ({longest} slots)"
+            );
+        }
+        trimmed as f64 / full as f64
+    }
+
+    #[test]
+    fn the_branch_free_append_is_the_closure_search() {
+        let shares = [
+            append_matches_the_closure_search::<2>(700, 0.13),
+            append_matches_the_closure_search::<3>(700, 0.13),
+            append_matches_the_closure_search::<2>(3000, 0.3),
+            append_matches_the_closure_search::<3>(3000, 0.3),
+        ];
+        // a point uniform in its cell reaches a corner cell with probability π/4 in 2D and
+        // π/6 in 3D (an edge cell π/4): the trimmed share is 0.905 in 2D and 0.765 in 3D away
+        // from the set's faces; measured 0.913 / 0.792 / 0.927 / 0.814 with the faces
+        for (k, (share, (lo, hi))) in shares
+            .iter()
+            .zip([(0.90, 0.92), (0.78, 0.80), (0.92, 0.935), (0.80, 0.825)])
+            .enumerate()
+        {
+            assert!(
+                *share > lo && *share < hi,
+                "set {k}: the runs visit {share} of the stencil"
+            );
         }
     }
 

@@ -166,9 +166,11 @@ struct PairScratch {
     r: Vec<f64>,
     /// Pᵢ/ρᵢ² + Pⱼ/ρⱼ², replaced by gᵢⱼ
     coef: Vec<f64>,
-    /// vᵢⱼ·rᵢⱼ and ρᵢ + ρⱼ (viscosity only)
+    /// vᵢⱼ·rᵢⱼ (viscosity or thermostat) and ρᵢ + ρⱼ (viscosity only)
     vr: Vec<f64>,
     rho_sum: Vec<f64>,
+    /// the thermostat's pair noise ξᵢⱼ ([`super::thermostat::pair_noise`])
+    xi: Vec<f64>,
     /// the kernel values of the chunk's fluid–fluid and fluid–wall pairs (density pass)
     w_ff: Vec<f64>,
     w_fw: Vec<f64>,
@@ -229,6 +231,40 @@ impl PairScratch {
                 *rho_sum = rho[i] + rho[j];
             }
         }
+    }
+}
+
+impl PairScratch {
+    /// Adds the thermostat's pair term to the gathered pairs' gᵢⱼ: each pair's noise (and,
+    /// without the viscosity's gather, its vᵢⱼ·rᵢⱼ) into the scratch, then the terms in one
+    /// vectorised loop ([`Thermostat::add_pair_scalars`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn thermostat<const D: usize, const VISC: bool>(
+        &mut self,
+        t: &Thermostat,
+        c: usize,
+        ff: &super::neighbours::PairChunk,
+        fluid: &Fluid<D>,
+        step: u64,
+        inv_h: f64,
+        inv_sqrt_dt: f64,
+    ) {
+        let (pos, vel) = (&fluid.pos, &fluid.vel);
+        let (up, n, base) = (ff.upper(), self.n, c * CHUNK);
+        grow(&mut self.xi, n);
+        for (xi, &[e, k]) in self.xi.iter_mut().zip(up) {
+            *xi = pair_noise(t.seed, step, base + k as usize, ff.j[e as usize] as usize);
+        }
+        if !VISC {
+            grow(&mut self.vr, n);
+            for (vr, &[e, k]) in self.vr.iter_mut().zip(up) {
+                let (i, j) = (base + k as usize, ff.j[e as usize] as usize);
+                *vr = dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]));
+            }
+        }
+        let (g, vr, r, xi) = (&mut self.coef[..n], &self.vr, &self.r, &self.xi);
+        super::lanes::wide(|| t.add_pair_scalars(g, vr, r, xi, inv_h, inv_sqrt_dt));
     }
 }
 
@@ -974,7 +1010,6 @@ impl<const D: usize> Simulation<D> {
         });
         let (fw, fluid) = (&self.fw, &self.fluid);
         let (thermostat, step, inv_sqrt_dt) = (prm.thermostat, self.step, 1.0 / self.dt.sqrt());
-        let vel = &self.fluid.vel;
         // the lane form of the fluid pairs (the thesis's kernel and profile, which the
         // configuration checks)
         let lanes = lane_kernel(prm).map(|kernel| LaneTerms {
@@ -1005,22 +1040,11 @@ impl<const D: usize> Simulation<D> {
                     super::lanes::wide(|| {
                         crate::with_profile!(profile, p => terms.scalars::<_, VISC, COHESION>(sc, p))
                     });
-                    for (n, (&[e, kk], &v)) in ff.upper().iter().zip(&sc.coef).enumerate() {
-                        let e = e as usize;
-                        g[ff.cand[e] as usize] = match &thermostat {
-                            Some(t) => {
-                                let (i, j) = (c * CHUNK + kk as usize, ff.j[e] as usize);
-                                // the gather's vᵢⱼ·rᵢⱼ when the viscosity needed it
-                                let vr = if VISC {
-                                    sc.vr[n]
-                                } else {
-                                    dot(&sub(&vel[i], &vel[j]), &sub(&pos[i], &pos[j]))
-                                };
-                                let xi = pair_noise(t.seed, step, i, j);
-                                v + t.pair_scalar(vr, ff.r[e], inv_h, xi, inv_sqrt_dt)
-                            }
-                            None => v,
-                        };
+                    if let Some(t) = &thermostat {
+                        sc.thermostat::<D, VISC>(t, c, ff, fluid, step, inv_h, inv_sqrt_dt);
+                    }
+                    for (&[e, _], &v) in ff.upper().iter().zip(&sc.coef[..sc.n]) {
+                        g[ff.cand[e as usize] as usize] = v;
                     }
                 }
                 if let Some(w) = &wall {

@@ -42,6 +42,29 @@ impl Thermostat {
     }
 }
 
+impl Thermostat {
+    /// Adds the pair's part to every gᵢⱼ of a chunk's gathered pairs: `g[n]` +=
+    /// [`Self::pair_scalar`]`(vr[n], r[n], inv_h, xi[n], inv_sqrt_dt)`, the same operations
+    /// in the same order, so the same bits as adding it pair by pair. A loop over contiguous
+    /// inputs without branches, which the compiler vectorises.
+    #[inline(always)]
+    pub fn add_pair_scalars(
+        &self,
+        g: &mut [f64],
+        vr: &[f64],
+        r: &[f64],
+        xi: &[f64],
+        inv_h: f64,
+        inv_sqrt_dt: f64,
+    ) {
+        let n = g.len();
+        let (vr, r, xi) = (&vr[..n], &r[..n], &xi[..n]);
+        for e in 0..n {
+            g[e] += self.pair_scalar(vr[e], r[e], inv_h, xi[e], inv_sqrt_dt);
+        }
+    }
+}
+
 /// The noise ξ of pair (i, j) at `step`: uniform on [−√3, √3] (zero mean, unit variance), a
 /// SplitMix64 finaliser of the seed, step and the ordered pair, so ξ(i, j) = ξ(j, i).
 #[inline(always)]
@@ -79,6 +102,30 @@ mod tests {
         assert!((g - 400f64.sqrt() * 0.01 * w * 1.5 / dt.sqrt() / r).abs() < 1e-12 * g.abs());
         assert_eq!(t.pair_scalar(vr, h, 1.0 / h, 1.0, 1.0), 0.0);
         assert_eq!(t.pair_scalar(vr, 1.2 * h, 1.0 / h, 1.0, 1.0), 0.0);
+    }
+
+    /// The chunk form adds, pair for pair, the scalar's bits.
+    #[test]
+    fn the_chunk_form_adds_each_pairs_scalar_bit_for_bit() {
+        let t = Thermostat {
+            rate: 150.0,
+            v_t: 0.18,
+            seed: 3,
+        };
+        let (h, dt): (f64, f64) = (0.6e-3, 1e-5);
+        let n = 37;
+        let r: Vec<f64> = (0..n).map(|k| h * (0.05 + 0.03 * k as f64)).collect();
+        let vr: Vec<f64> = (0..n).map(|k| 1e-6 * (k as f64 - 15.3)).collect();
+        let xi: Vec<f64> = (0..n).map(|k| pair_noise(3, 5, k, k + 40)).collect();
+        let base: Vec<f64> = (0..n).map(|k| 1e3 * (k as f64).sin()).collect();
+        let mut g = base.clone();
+        t.add_pair_scalars(&mut g, &vr, &r, &xi, 1.0 / h, 1.0 / dt.sqrt());
+        for k in 0..n {
+            let one = base[k] + t.pair_scalar(vr[k], r[k], 1.0 / h, xi[k], 1.0 / dt.sqrt());
+            assert_eq!(g[k].to_bits(), one.to_bits(), "pair {k}");
+        }
+        // beyond the support (the last pairs reach 1.13 h) only the base is left
+        assert_eq!(g[n - 1], base[n - 1]);
     }
 
     /// The noise is the pair's (symmetric), new with each step, and has zero mean and unit
