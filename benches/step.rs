@@ -118,7 +118,8 @@ fn savings(c: &mut Criterion) {
 
 /// The numerics of docs/physics.md on one thread, 3D 10 mg: a step per fluid particle, and
 /// the pair filter, the density and the force passes per pair (the wider supports' pair counts
-/// are printed).
+/// are printed), and the candidate lists' rebuild per fluid particle with how often a step
+/// needs it (printed).
 fn numerics(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let pool = rayon::ThreadPoolBuilder::new()
@@ -151,6 +152,13 @@ fn numerics(c: &mut Criterion) {
             "docs/physics/W3-core40-thermostat-c14.toml",
             &[],
         ),
+        // the same cell without its thermostat: what the thermostat's pair terms and the
+        // agitation's rebuilds cost
+        (
+            "w3_cores40_c14_no_thermostat",
+            "docs/physics/W3-core40-thermostat-c14.toml",
+            &["sph.thermostat_v=0"],
+        ),
     ] {
         let mut sets = vec!["scene.mass_mg=10.0".to_string()];
         sets.extend(extra.iter().map(|s| s.to_string()));
@@ -170,8 +178,20 @@ fn numerics(c: &mut Criterion) {
         };
         let mut sim = fresh();
         let (ff, fw) = sim.pair_counts();
+        // how often the candidate lists are rebuilt, over 200 steps after the warm-up: a step
+        // costs pairs + density + forces + (rebuilds per step) × neighbours + the rest
+        let (r0, s0) = (sim.neighbour_rebuilds(), sim.steps());
+        pool.install(|| {
+            for _ in 0..200 {
+                if sim.step().is_err() {
+                    break;
+                }
+            }
+        });
+        let per_step = (sim.neighbour_rebuilds() - r0) as f64 / (sim.steps() - s0).max(1) as f64;
         eprintln!(
-            "numerics {name}: {} fluid, {:.1} ff + {:.1} fw pairs per fluid particle, dt {:e} s",
+            "numerics {name}: {} fluid, {:.1} ff + {:.1} fw pairs per fluid particle, dt {:e} s, \
+             {per_step:.3} neighbour rebuilds per step",
             sim.fluid.len(),
             ff as f64 / sim.fluid.len() as f64,
             fw as f64 / sim.fluid.len() as f64,
@@ -191,6 +211,11 @@ fn numerics(c: &mut Criterion) {
                     }
                 }
                 total
+            })
+        });
+        g.bench_function("neighbours", |b| {
+            b.iter_custom(|iters| {
+                pool.install(|| timed(iters, || sim.run_phase(Phase::Neighbours)))
             })
         });
         g.throughput(Throughput::Elements((ff + fw) as u64));
