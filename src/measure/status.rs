@@ -45,6 +45,16 @@ pub fn fit_line_rss(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
     Some((a, b, residuals(x, y, a, b).map(|r| r * r).sum()))
 }
 
+/// The least-squares line y = a + b x with its residuals (in the points' order) and their sum
+/// of squares; (a, b, residuals, rss). For the callers that also read the residuals' serial
+/// correlation.
+pub fn fit_line_residuals(x: &[f64], y: &[f64]) -> Option<(f64, f64, Vec<f64>, f64)> {
+    let (a, b, _) = fit_line(x, y)?;
+    let res: Vec<f64> = residuals(x, y, a, b).collect();
+    let rss = res.iter().map(|r| r * r).sum();
+    Some((a, b, res, rss))
+}
+
 /// The residuals yᵢ − a − b xᵢ of the points about the line y = a + b x.
 pub fn residuals<'a>(x: &'a [f64], y: &'a [f64], a: f64, b: f64) -> impl Iterator<Item = f64> + 'a {
     x.iter().zip(y).map(move |(xi, yi)| yi - a - b * xi)
@@ -172,5 +182,10 @@ mod tests {
         assert!((rss - 0.075).abs() < 1e-12, "{rss}");
         assert_eq!(slope_standard_error(&[0.0, 1.0, 2.0, 3.0], rss), Some(se));
         assert!(slope_standard_error(&[2.0, 2.0, 2.0], 1.0).is_none());
+        // the line with its residuals: the same line, residuals and rss
+        let (a2, b2, res, rss2) =
+            fit_line_residuals(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 5.0, 7.5]).unwrap();
+        assert_eq!((a2, b2, &res, rss2), (a, b, &r, rss));
+        assert!(fit_line_residuals(&[1.0, 1.0], &[0.0, 2.0]).is_none());
     }
 }

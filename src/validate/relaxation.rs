@@ -6,7 +6,7 @@
 //! a rest angle beyond the last reading; one that has stopped as neither.
 
 use super::*;
-use crate::measure::status::{fit_line_rss, residuals, slope_standard_error};
+use crate::measure::status::{fit_line_residuals, fit_line_rss, slope_standard_error};
 use crate::stats::autoregressive_variance_factor;
 
 /// θ(t) of one run: the mean of its two contact angles at each sample that read both.
@@ -201,9 +201,7 @@ pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
     let (t3, t4) = t.split_at(split);
     let (y3, y4) = y.split_at(split);
     let per_s = 0.25 * t_end / (mean(t4) - mean(t3));
-    let (a, b, _) = fit_line(&t, &y)?;
-    let residuals: Vec<f64> = residuals(&t, &y, a, b).collect();
-    let rss: f64 = residuals.iter().map(|r| r * r).sum();
+    let (_, _, residuals, rss) = fit_line_residuals(&t, &y)?;
     let var = rss / (t.len() - 2) as f64 * autoregressive_variance_factor(&residuals);
     let se = (var * (1.0 / t3.len() as f64 + 1.0 / t4.len() as f64)).sqrt();
     Some(((mean(y4) - mean(y3)) * per_s, se * per_s))
@@ -213,9 +211,8 @@ pub fn drift(trace: &AngleTrace) -> Option<(f64, f64)> {
 /// the slope's standard error from the scatter about the line widened by the residuals'
 /// [`autoregressive_variance_factor`], times the span.
 fn line_drift(t: &[f64], y: &[f64]) -> Option<(f64, f64)> {
-    let (a, slope, _) = fit_line(t, y)?;
-    let residuals: Vec<f64> = residuals(t, y, a, slope).collect();
-    let se = slope_standard_error(t, residuals.iter().map(|r| r * r).sum())?;
+    let (_, slope, residuals, rss) = fit_line_residuals(t, y)?;
+    let se = slope_standard_error(t, rss)?;
     let widen = autoregressive_variance_factor(&residuals).sqrt();
     let span = t[t.len() - 1] - t[0];
     Some((slope * span, widen * se * span))
