@@ -125,6 +125,58 @@ impl<const D: usize> CellGrid<D> {
     /// cells around `p`: 3^(D−1) runs (rows along the first axis), in ascending slot order.
     #[inline]
     fn for_each_run(&self, p: &Vector<D>, mut f: impl FnMut(usize, usize)) {
+        self.for_each_row(p, |base, _, lo0, hi0| {
+            f(
+                self.cell_start[base + lo0] as usize,
+                self.cell_start[base + hi0 + 1] as usize,
+            )
+        });
+    }
+
+    /// [`Self::for_each_run`] without the runs and cells that lie wholly beyond `radius` of
+    /// `p`: a row of the stencil whose distance across the other axes already reaches the
+    /// radius is skipped, and a row's end cells are dropped while their box is that far. A
+    /// box is taken a billionth of a cell nearer than it is, so that no point that a rounding
+    /// of its cell's edge put inside is lost: the runs are a subset of the stencil's, in its
+    /// order, and hold every point within the radius.
+    #[inline]
+    fn for_each_run_within(&self, p: &Vector<D>, radius: f64, mut f: impl FnMut(usize, usize)) {
+        let cell = 1.0 / self.inv_cell;
+        let slack = 1e-9 * cell;
+        let r2max = radius * radius;
+        // the squared gap between p and cell `i` along axis `d` (0 inside it)
+        let gap2 = |d: usize, i: usize| {
+            let lo = self.origin[d] + i as f64 * cell;
+            let g = (lo - p[d]).max(p[d] - (lo + cell)) - slack;
+            let g = g.max(0.0);
+            g * g
+        };
+        self.for_each_row(p, |base, idx, lo0, hi0| {
+            let d2: f64 = (1..D).map(|d| gap2(d, idx[d])).sum();
+            if d2 >= r2max {
+                return;
+            }
+            let (mut a0, mut b0) = (lo0, hi0);
+            while a0 < b0 && d2 + gap2(0, a0) >= r2max {
+                a0 += 1;
+            }
+            while b0 > a0 && d2 + gap2(0, b0) >= r2max {
+                b0 -= 1;
+            }
+            if d2 + gap2(0, a0) < r2max {
+                f(
+                    self.cell_start[base + a0] as usize,
+                    self.cell_start[base + b0 + 1] as usize,
+                );
+            }
+        });
+    }
+
+    /// Calls `f(base, idx, lo0, hi0)` for each row of the 3^D cells around `p` (clipped to the
+    /// grid), in ascending slot order: `base` is the row's first cell key, `idx` its cell
+    /// coordinates along axes 1..D, and `lo0..=hi0` its cells along the first axis.
+    #[inline]
+    fn for_each_row(&self, p: &Vector<D>, mut f: impl FnMut(usize, &[usize; D], usize, usize)) {
         let c = self.coords(p);
         let mut lo = [0usize; D];
         let mut hi = [0usize; D];
@@ -144,80 +196,7 @@ impl<const D: usize> CellGrid<D> {
             for d in (1..D).rev() {
                 row = row * self.dims[d] + idx[d];
             }
-            let base = row * self.dims[0];
-            f(
-                self.cell_start[base + lo[0]] as usize,
-                self.cell_start[base + hi[0] + 1] as usize,
-            );
-            let mut d = 1;
-            loop {
-                if d == D {
-                    return;
-                }
-                if idx[d] < hi[d] {
-                    idx[d] += 1;
-                    break;
-                }
-                idx[d] = lo[d];
-                d += 1;
-            }
-        }
-    }
-
-    /// [`Self::for_each_run`] without the runs and cells that lie wholly beyond `radius` of
-    /// `p`: a row of the stencil whose distance across the other axes already reaches the
-    /// radius is skipped, and a row's end cells are dropped while their box is that far. A
-    /// box is taken a billionth of a cell nearer than it is, so that no point that a rounding
-    /// of its cell's edge put inside is lost: the runs are a subset of the stencil's, in its
-    /// order, and hold every point within the radius.
-    #[inline]
-    fn for_each_run_within(&self, p: &Vector<D>, radius: f64, mut f: impl FnMut(usize, usize)) {
-        let c = self.coords(p);
-        let cell = 1.0 / self.inv_cell;
-        let slack = 1e-9 * cell;
-        let r2max = radius * radius;
-        // the squared gap between p and cell `i` along axis `d` (0 inside it)
-        let gap2 = |d: usize, i: usize| {
-            let lo = self.origin[d] + i as f64 * cell;
-            let g = (lo - p[d]).max(p[d] - (lo + cell)) - slack;
-            let g = g.max(0.0);
-            g * g
-        };
-        let mut lo = [0usize; D];
-        let mut hi = [0usize; D];
-        for d in 0..D {
-            let l = (c[d] - 1).max(0);
-            let h = (c[d] + 1).min(self.dims[d] as isize - 1);
-            if l > h {
-                return;
-            }
-            lo[d] = l as usize;
-            hi[d] = h as usize;
-        }
-        let mut idx = lo;
-        loop {
-            let mut row = 0usize;
-            let mut d2 = 0.0;
-            for d in (1..D).rev() {
-                row = row * self.dims[d] + idx[d];
-                d2 += gap2(d, idx[d]);
-            }
-            if d2 < r2max {
-                let (mut a0, mut b0) = (lo[0], hi[0]);
-                while a0 < b0 && d2 + gap2(0, a0) >= r2max {
-                    a0 += 1;
-                }
-                while b0 > a0 && d2 + gap2(0, b0) >= r2max {
-                    b0 -= 1;
-                }
-                if d2 + gap2(0, a0) < r2max {
-                    let base = row * self.dims[0];
-                    f(
-                        self.cell_start[base + a0] as usize,
-                        self.cell_start[base + b0 + 1] as usize,
-                    );
-                }
-            }
+            f(row * self.dims[0], &idx, lo[0], hi[0]);
             let mut d = 1;
             loop {
                 if d == D {
